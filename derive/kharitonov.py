@@ -16,9 +16,11 @@ K3    u0 + l1 s + l2 s^2 + u3 s^3 + u4 s^4 + l5 s^5 + ...    g3, δ^{+-}  u l l 
 K4    u0 + u1 s + l2 s^2 + l3 s^3 + u4 s^4 + u5 s^5 + ...    g4, δ^{++}  u u l l
 ====  =====================================================  ==========  ===============
 
-Reduced test sets (positive leading coefficient; Anderson, Jury & Mansour, "On robust Hurwitz
-polynomials", IEEE TAC 32(10), 1987, the thesis's refs [209, 210] in Section 6.3.3): degree 1-2
-need only the signs of the coefficient bounds, degree 3 only K3 (Theorem 6.1: g3 = δ^{+-}, which
+Reduced test sets (positive coefficients: every lower bound ``> 0``, the thesis's ``δ_i > 0`` of
+(6.8); Anderson, Jury & Mansour, "On robust Hurwitz polynomials", IEEE TAC 32(10), 1987, the
+thesis's refs [209, 210] in Section 6.3.3): they are valid only under that sign condition (a
+box with ``l0 <= 0`` can have K3 Hurwitz and K1 not), which must be checked first; then degree
+1-2 need nothing more, degree 3 only K3 (Theorem 6.1: g3 = δ^{+-}, which
 :func:`degree3_test_set` re-derives), degree 4 K3 and K4, degree 5 K2, K3 and K4, degree >= 6
 all four.  For a negative leading coefficient the family is negated; ``-K_i`` of the negated
 family is ``K_{5-i}`` of the original, so the names map ``i -> 5 - i``.
@@ -132,8 +134,10 @@ def negated_name(name: str) -> str:
 
 
 def reduced_test_set(n: int) -> tuple[str, ...]:
-    """The Kharitonov polynomials that decide robust stability for degree ``n`` when the leading
-    coefficient is positive (Anderson, Jury & Mansour 1987; Theorem 6.1 for ``n = 3``).
+    """The Kharitonov polynomials that decide robust stability for degree ``n`` when every
+    coefficient interval is positive (all lower bounds ``> 0``, as (6.8) assumes; Anderson, Jury
+    & Mansour 1987; Theorem 6.1 for ``n = 3``).  Without that sign condition the set does not
+    decide: check it first (``numeric.kharitonov.sign_condition``).
 
     ``()`` for ``n <= 2``: all lower bounds positive is necessary and sufficient there.
     """

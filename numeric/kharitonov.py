@@ -17,6 +17,15 @@ slower (2.5 ms vs 0.08 ms for degree 6), and the verdicts here are called thousa
 this module keeps its own plain first-column test (no special rules are needed: a zero pivot
 already means "not Hurwitz").
 
+Sign condition.  Every Hurwitz polynomial has all its coefficients nonzero and of the leading
+coefficient's sign, so a family in which some coefficient interval reaches 0 or the other side
+of 0 contains a member that is not Hurwitz: the verdict is "not robustly stable" (a Kharitonov
+polynomial then has that coefficient, :func:`sign_condition`).  The reduced test sets assume the
+condition (the thesis's ``δ_i > 0`` in (6.8)) and are applied only once it holds; the full
+four-polynomial test needs no such precondition.  The leading interval must not contain 0 (the
+degree must not drop): Kharitonov's theorem needs a leading coefficient of fixed sign, and a
+negative one is handled by negating the family (stability is sign-invariant).
+
 Over-bounding.  An interval polynomial treats every coefficient as independent.  The CIPS
 coefficients all depend on the same physical parameters (M, m, l, J), so the interval family
 contains polynomials no physical plant produces: a Kharitonov "not robust" can be a false alarm,
@@ -59,6 +68,7 @@ __all__ = [
     "reduced_verdict",
     "robustly_stable",
     "roots",
+    "sign_condition",
     "validate_intervals",
 ]
 
@@ -112,11 +122,38 @@ def validate_intervals(lower: Any, upper: Any) -> tuple[np.ndarray, np.ndarray]:
             raise InputError(f"empty interval for the s^{k} coefficient: lower {a:g} > upper {b:g}")
     n = len(lo) - 1
     if lo[n] <= 0 <= up[n]:
+        both = ", and members of both signs" if lo[n] < 0 < up[n] else ""
         raise InputError(
-            f"the leading (s^{n}) coefficient interval [{lo[n]:g}, {up[n]:g}] contains 0: the "
-            "degree would drop inside the family (Kharitonov's theorem needs it constant)"
+            f"the leading (s^{n}) coefficient interval [{lo[n]:g}, {up[n]:g}] contains 0: "
+            "Kharitonov's theorem needs a leading coefficient of fixed sign (the family has "
+            f"members of degree < {n}{both}, so it is not robustly stable)"
         )
     return np.array(lo), np.array(up)
+
+
+def sign_condition(lower: Any, upper: Any) -> dict[str, Any]:
+    """The necessary sign condition of robust stability: every coefficient interval lies strictly
+    on the leading coefficient's side of 0 (``lower_k > 0`` for all ``k`` when the leading
+    interval is positive, ``upper_k < 0`` when it is negative).
+
+    A Hurwitz polynomial has all coefficients nonzero and of one sign, so where the condition
+    fails the box contains a member that is not Hurwitz (one with ``a_k <= 0``, resp. ``>= 0``),
+    and that member's extreme value of ``a_k`` is a coefficient of two of the four Kharitonov
+    polynomials.  Returns ``{"holds", "leading_sign" (+1 | -1), "violations" (powers k),
+    "message"}``; validated by :func:`validate_intervals`."""
+    lo, up = validate_intervals(lower, upper)
+    n = len(lo) - 1
+    sign = 1 if lo[n] > 0 else -1
+    bad = [k for k in range(n + 1) if (lo[k] <= 0 if sign > 0 else up[k] >= 0)]
+    if not bad:
+        side = "positive" if sign > 0 else "negative"
+        message = f"every coefficient interval is {side}, as the leading one"
+    else:
+        rel = "<=" if sign > 0 else ">="
+        which = ", ".join(f"a_{k} {rel} 0" for k in bad)
+        lead = "" if sign > 0 else " although the leading coefficient is negative"
+        message = f"the box contains polynomials with {which}{lead}: not robustly stable"
+    return {"holds": not bad, "leading_sign": sign, "violations": bad, "message": message}
 
 
 # --------------------------------------------------------------------------------------------
@@ -203,21 +240,36 @@ def reduced_verdict(lower: Any, upper: Any) -> dict[str, Any]:
     """The low-degree verdict from the reduced test set (Anderson, Jury & Mansour 1987;
     Theorem 6.1): ``{"degree", "polynomials" (names tested), "rule", "verdict", "reference"}``.
 
-    Degree 1-2: every coefficient interval strictly on the side of the leading coefficient's
-    sign; degree 3: K3 only; 4: K3, K4; 5: K2, K3, K4; >= 6: all four.  For a negative leading
-    coefficient the family is negated and the names mapped back (K1 <-> K4, K2 <-> K3).
+    The sets assume the sign condition (every coefficient interval strictly on the leading
+    coefficient's side of 0, :func:`sign_condition`), so it is checked first: where it fails the
+    verdict is ``False`` with no polynomial tested.  Then degree 1-2: nothing more to test (the
+    sign condition is necessary and sufficient there); degree 3: K3 only; 4: K3, K4; 5: K2, K3,
+    K4; >= 6: all four.  For a negative leading coefficient the family is negated and the names
+    mapped back (K1 <-> K4, K2 <-> K3).  ``"sign_condition"`` holds the
+    :func:`sign_condition` result.
     """
     polys = kharitonov_polynomials(lower, upper)
     lo, up = validate_intervals(lower, upper)
     n = len(lo) - 1
     positive = lo[n] > 0
+    signs = sign_condition(lo, up)
+    if not signs["holds"]:
+        powers = ", ".join(f"s^{k}" for k in signs["violations"])
+        return {
+            "degree": n, "polynomials": [],
+            "rule": "sign condition (necessary): every coefficient interval strictly on the "
+                    f"leading coefficient's side of 0; it fails at {powers}, and the reduced "
+                    "test sets, which assume it, do not apply",
+            "verdict": False, "reference": dk.REDUCED_TEST_SETS_REFERENCE,
+            "sign_condition": signs,
+        }
     if n <= 2:
-        verdict = bool(np.all(lo > 0)) if positive else bool(np.all(up < 0))
         return {
             "degree": n, "polynomials": [],
             "rule": "degree <= 2: Hurwitz iff all coefficients have the leading sign, so the "
                     "family is robustly stable iff every interval excludes 0 on that side",
-            "verdict": verdict, "reference": dk.REDUCED_TEST_SETS_REFERENCE,
+            "verdict": True, "reference": dk.REDUCED_TEST_SETS_REFERENCE,
+            "sign_condition": signs,
         }
     names = list(dk.reduced_test_set(n))
     if not positive:
@@ -229,7 +281,7 @@ def reduced_verdict(lower: Any, upper: Any) -> dict[str, Any]:
     if not positive:
         rule += " (negative leading coefficient: the negated family's set, renamed)"
     return {"degree": n, "polynomials": names, "rule": rule, "verdict": verdict,
-            "reference": dk.REDUCED_TEST_SETS_REFERENCE}
+            "reference": dk.REDUCED_TEST_SETS_REFERENCE, "sign_condition": signs}
 
 
 @dataclass
@@ -247,6 +299,11 @@ class KharitonovResult:
     test_set: dict[str, Any]
     patterns: dict[str, list[str]] = field(default_factory=dict)
     roots_agree: list[bool] = field(default_factory=list)
+    reason: str = ""
+    """One line: why the family is (not) robustly stable."""
+    witness: dict[str, Any] | None = None
+    """When not robustly stable: a member of the box that is not Hurwitz (exact test), a failing
+    Kharitonov polynomial ``{"name", "coefficients"}`` (a vertex of the box)."""
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -255,16 +312,23 @@ class KharitonovResult:
             "max_real_part": self.max_real_part, "robustly_stable": self.robustly_stable,
             "test_set": self.test_set, "patterns": self.patterns,
             "roots_agree": self.roots_agree, "order": "coefficients constant term first",
+            "reason": self.reason, "witness": self.witness,
         }
 
 
 def kharitonov_analysis(lower: Any, upper: Any) -> KharitonovResult:
-    """The four polynomials, their roots and Hurwitz verdicts, the robust-stability verdict and
-    the reduced test set's verdict (which must agree; :class:`AssertionError` if not).
+    """The four polynomials, their roots and Hurwitz verdicts, the robust-stability verdict, the
+    reduced test set's verdict (sign condition first, then the Anderson-Jury-Mansour set), a
+    one-line ``reason`` and, when not robustly stable, a ``witness``: a Kharitonov polynomial
+    that is not Hurwitz (a member of the box; one exists by Kharitonov's theorem), where the sign
+    condition fails the first one with the offending bound (``a_k <= 0``, resp. ``>= 0``), else
+    the first failing one.
 
     The verdicts are exact (Routh); the roots are floating-point (``numpy.roots``) and can be
     inaccurate for ill-conditioned polynomials (high degree, clustered roots) or roots near the
-    axis: ``roots_agree[i]`` says whether the roots' signs agree with the exact verdict."""
+    axis: ``roots_agree[i]`` says whether the roots' signs agree with the exact verdict.  The
+    reduced and the full verdicts agree by the theorems (tested); a disagreement would be a bug
+    of this module and raises :class:`RuntimeError`, never a wrong answer."""
     polys = kharitonov_polynomials(lower, upper)
     lo, up = validate_intervals(lower, upper)
     n = len(lo) - 1
@@ -273,8 +337,24 @@ def kharitonov_analysis(lower: Any, upper: Any) -> KharitonovResult:
     verdict = all(hw.values())
     reduced = reduced_verdict(lo, up)
     if reduced["verdict"] != verdict:  # pragma: no cover - a theorem would be wrong
-        raise AssertionError("reduced test set disagrees with the four Kharitonov polynomials")
+        raise RuntimeError("internal error: the reduced test set disagrees with the four "
+                           "Kharitonov polynomials")
     names = list(dk.KHARITONOV_NAMES)
+    failing = [k for k in names if not hw[k]]
+    signs = reduced["sign_condition"]
+    if signs["holds"]:
+        culprit = failing[0] if failing else None
+    else:  # the first polynomial with the offending bound (lower, resp. upper, of a_k)
+        k, bound = signs["violations"][0], "l" if signs["leading_sign"] > 0 else "u"
+        culprit = next(x for x in names if dk.kharitonov_pattern(x, n)[k] == bound)
+    witness = None if verdict else {"name": culprit, "coefficients": polys[culprit].tolist()}
+    if verdict:
+        reason = "all four Kharitonov polynomials are Hurwitz: robustly stable"
+    elif not signs["holds"]:
+        reason = signs["message"]
+    else:
+        reason = (f"{', '.join(failing)} {'is' if len(failing) == 1 else 'are'} not Hurwitz: "
+                  "not robustly stable")
     return KharitonovResult(
         lower=lo.tolist(), upper=up.tolist(), names=names,
         polynomials=[polys[k].tolist() for k in names],
@@ -284,6 +364,7 @@ def kharitonov_analysis(lower: Any, upper: Any) -> KharitonovResult:
         robustly_stable=verdict, test_set=reduced,
         patterns={k: dk.kharitonov_pattern(k, n) for k in names},
         roots_agree=[bool(np.all(rts[k].real < 0)) == hw[k] for k in names],
+        reason=reason, witness=witness,
     )
 
 

@@ -53,6 +53,35 @@ def test_not_robust_and_negative_numbers(capsys):
     assert status == 0 and json.loads(out)["robustly_stable"] is False
 
 
+def test_constant_term_reaching_zero_is_a_verdict_not_a_crash(capsys):
+    """Issue 10, item 4: K3 (the degree-3 test set) is Hurwitz here, K1 = -1 + 2s + 4s^2 + s^3
+    is not; the box contains members with a_0 <= 0, so it is not robustly stable."""
+    status, out, err = run(["--lower=-1,2,3,1", "--upper=2,3,4,1", "--json"], capsys)
+    assert status == 0 and err == ""
+    j = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-strict JSON {c}"))
+    assert j["robustly_stable"] is False and j["hurwitz"] == [False, False, True, True]
+    assert j["reason"] == "the box contains polynomials with a_0 <= 0: not robustly stable"
+    ts = j["test_set"]
+    assert ts["verdict"] is False and ts["polynomials"] == []
+    assert ts["sign_condition"]["holds"] is False and ts["sign_condition"]["violations"] == [0]
+    assert j["witness"] == {"name": "K1", "coefficients": [-1, 2, 4, 1]}
+    status, out, err = run(["--lower=-1,2,3,1", "--upper=2,3,4,1"], capsys)
+    assert status == 0 and err == ""
+    assert "robustly stable: NO (the box contains polynomials with a_0 <= 0" in out
+    assert "witness (a member of the box, not Hurwitz): K1 = -1 +2*s +4*s^2 +1*s^3" in out
+
+
+def test_negative_leading_family_is_the_mirrored_one(capsys):
+    status, out, _ = run(["--lower=-2,-3,-4,-1", "--upper=1,-2,-3,-1", "--json"], capsys)
+    neg = json.loads(out)
+    status2, out, _ = run(["--lower=-1,2,3,1", "--upper=2,3,4,1", "--json"], capsys)
+    pos = json.loads(out)
+    assert status == status2 == 0
+    assert neg["robustly_stable"] is pos["robustly_stable"] is False
+    assert neg["test_set"]["sign_condition"]["violations"] == [0]
+    assert "a_0 >= 0 although the leading coefficient is negative" in neg["reason"]
+
+
 def test_space_separated_and_high_degree(capsys):
     lo = np.poly(-np.arange(1, 9))[::-1]  # (s+1)...(s+8), constant first
     status, out, _ = run(["--lower", " ".join(f"{v:g}" for v in lo * 0.99),
@@ -76,6 +105,7 @@ def test_text_output(capsys):
     (["--lower", "3,1", "--upper", "2,1"],
      "empty interval for the s^0 coefficient: lower 3 > upper 2"),
     (["--lower", "1,2,-1", "--upper", "2,3,1"], "leading (s^2) coefficient interval [-1, 1]"),
+    (["--lower=-1,2,3,-1", "--upper=2,3,4,1"], "needs a leading coefficient of fixed sign"),
     (["--lower", "1,2,0", "--upper", "2,3,0"], "contains 0"),
     (["--lower", "1,abc", "--upper", "2,3"], "not a number"),
     (["--lower", "1,inf", "--upper", "2,3"], ""),

@@ -164,11 +164,13 @@ def test_is_hurwitz_matches_roots(c):
     ([1, 2], [1, 2, 3], "different lengths (2 and 3"),
     ([3, 1], [2, 1], "empty interval for the s^0 coefficient: lower 3 > upper 2"),
     ([1, 1, -1], [2, 2, 1], "leading (s^2) coefficient interval [-1, 1] contains 0"),
+    ([1, 1, -1], [2, 2, 1], "needs a leading coefficient of fixed sign"),
     ([1, 0], [2, 0], "contains 0"),
+    ([1, 0], [2, 1], "needs a leading coefficient of fixed sign"),
     ([1], [2], "at least 2 coefficients"),
     ([1, math.inf], [2, 3], "finite"),
     ([1, math.nan], [2, 3], "finite"),
-    ([1, "x"], [2, 3], "finite"),
+    ([1, "x"], [2, 3], "lower[1] (the s^1 coefficient)"),  # the wording is numeric.validate's
     ("1,2", [2, 3], "list of numbers"),
     (list(range(1, 53)), list(range(1, 53)), "degree 51 is too high"),
 ])
@@ -239,9 +241,12 @@ def test_reduced_test_set_agrees_with_the_full_verdict(fam):
     red = nk.reduced_verdict(lo, up)
     assert red["verdict"] == full
     n = len(lo) - 1
-    if n <= 2:
+    positive = up[-1] > 0
+    holds = bool(np.all(lo > 0)) if positive else bool(np.all(up < 0))
+    assert red["sign_condition"]["holds"] is holds
+    if n <= 2 or not holds:
         assert red["polynomials"] == []
-    elif up[-1] > 0:
+    elif positive:
         assert tuple(red["polynomials"]) == dk.reduced_test_set(n)
 
 

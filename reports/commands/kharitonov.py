@@ -7,8 +7,13 @@ Coefficients are given **constant term first** (DESIGN.md): the family is
 polynomials (``polynomials``, K1..K4, constant term first; patterns in ``patterns``), their
 ``roots`` (``[[re, im], ...]``), ``hurwitz`` per polynomial, ``robustly_stable`` (all four
 Hurwitz, exact Routh test) and ``test_set``: the reduced set of Anderson, Jury & Mansour (1987)
-for low degrees (Theorem 6.1 for degree 3) with its own verdict, which always agrees.  See
-:mod:`numeric.kharitonov`.  Exit status 0 whatever the verdict; 2 for bad input.
+for low degrees (Theorem 6.1 for degree 3) with its own verdict, which always agrees.  The
+reduced sets assume every coefficient interval strictly on the leading coefficient's side of 0;
+``test_set.sign_condition`` checks that first, and a box reaching 0 there is "not robustly
+stable" (e.g. "the box contains polynomials with a_0 <= 0").  ``reason`` says why in one line;
+``witness`` is a member of the box that is not Hurwitz (a failing Kharitonov polynomial), or
+``null``.  See :mod:`numeric.kharitonov`.  Exit status 0 whatever the verdict; 2 for bad input
+(including a leading interval containing 0: Kharitonov's theorem needs it of fixed sign).
 """
 
 from __future__ import annotations
@@ -86,7 +91,14 @@ def format_text(result: dict) -> str:
                          "ill-conditioned or on the axis; the verdict is the exact one)")
     ts = result["test_set"]
     tested = ", ".join(ts["polynomials"]) or "coefficient signs only"
+    if not ts.get("sign_condition", {}).get("holds", True):
+        tested = "not applicable"
     lines.append(f"  reduced test set: {tested} ({ts['rule']}) -> "
                  f"{'stable' if ts['verdict'] else 'not robust'}")
-    lines.append(f"  robustly stable: {'yes' if result['robustly_stable'] else 'NO'}")
+    lines.append(f"  robustly stable: {'yes' if result['robustly_stable'] else 'NO'}"
+                 f" ({result['reason']})")
+    w = result.get("witness")
+    if w:
+        lines.append(f"  witness (a member of the box, not Hurwitz): {w['name']} = "
+                     f"{_fmt_poly(w['coefficients'])}")
     return "\n".join(lines)
