@@ -11,3 +11,10 @@ class InputError(ValueError):
 
     def __init__(self, message: str):
         super().__init__(" ".join(str(message).split()))
+
+
+class NumericalError(InputError):
+    """The inputs are legal but the computation leaves double precision (overflow, an invalid
+    operation, a numerically singular matrix): exit status 2 like any other input error, with a
+    message that says what failed (raised by the command runner, :mod:`reports.cli`, and by
+    numeric code that detects it first)."""

@@ -172,6 +172,8 @@ def infer_weights(num, den, gains, *, lam_rule: str = "coefficient", kd: float |
         raise InputError("R must be positive")
     delta = finite(delta, "delta")
     tol = finite(tol, "tol")
+    if tol <= 0:
+        raise InputError(f"tol must be positive (got {tol:g})")
     try:
         qlo, qhi = (finite(b, "bound") for b in bounds)
     except (TypeError, ValueError):

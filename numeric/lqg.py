@@ -68,6 +68,12 @@ _DUAL_MESSAGES = {
     "R must be symmetric": "V must be symmetric",
     "R must be positive definite": "V must be positive definite",
     "R must be positive": "V must be positive",
+    "R is numerically singular": "V is numerically singular: the Kalman gain L = P C^T V^-1 "
+                                 "cannot be formed in double precision",
+    "the Riccati equation was not solved accurately": (
+        "the filter Riccati equation (3.120) was not solved accurately: V is numerically "
+        "singular against G W G^T"
+    ),
     "(A, B) is not stabilisable": "(A, C) is not detectable: an unstable mode is unobservable",
     "the Riccati equation has no stabilising solution": (
         "the filter Riccati equation (3.120) has no stabilising solution "
@@ -80,7 +86,7 @@ def _translate(exc: InputError) -> InputError:
     msg = str(exc)
     for key, new in _DUAL_MESSAGES.items():
         if msg.startswith(key):
-            return InputError(new)
+            return type(exc)(new)
     return InputError(f"Kalman filter: {msg}")
 
 

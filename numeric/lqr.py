@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
-from derive.errors import InputError
+from derive.errors import InputError, NumericalError
 
 __all__ = ["LqrResult", "canonical_form", "lqr", "bryson", "modified_bryson"]
 
@@ -90,6 +90,29 @@ def _stabilisable(A: np.ndarray, B: np.ndarray) -> bool:
     return True
 
 
+#: Largest accepted relative residual of the Riccati equation (3.9), see :func:`_check_residual`.
+ARE_RESIDUAL_TOL = 1e-8
+
+
+def _check_residual(A, B, Q, R, P, K, rmin: float) -> None:
+    """Refuse a Riccati solution that does not solve (3.9): ``A^T P + P A - P B K + Q = 0``.
+
+    The residual is measured relative to the size of its terms (Frobenius norms), so it is
+    scale-free; :data:`ARE_RESIDUAL_TOL` is far above the ~1e-14 that well-posed problems reach
+    and far below the O(1) of a failed solve.  scipy's solver returns ``P = 0`` without an error
+    when R is tiny against Q (e.g. R = 1e-16, Q = 2): that would be the answer "K = 0", wrong.
+    """
+    terms = (A.T @ P, P @ A, P @ B @ K, Q)
+    scale = sum(float(np.linalg.norm(t)) for t in terms)
+    res = float(np.linalg.norm(terms[0] + terms[1] - terms[2] + terms[3]))
+    if not np.isfinite(res) or res > ARE_RESIDUAL_TOL * max(scale, np.finfo(float).tiny):
+        qn = float(np.linalg.norm(Q))
+        raise NumericalError(
+            f"the Riccati equation was not solved accurately (relative residual "
+            f"{res / scale if scale else float('inf'):.2g}): R is numerically singular "
+            f"against Q (smallest eigenvalue of R {rmin:.3g}, |Q| {qn:.3g})")
+
+
 def lqr(A, B, Q, R) -> LqrResult:
     """Continuous-time LQR, (3.4)-(3.10): ``K = R^-1 B^T P`` with P from the ARE (3.9).
 
@@ -119,8 +142,13 @@ def lqr(A, B, Q, R) -> LqrResult:
     rscale = max(1e-300, float(np.max(np.abs(R))))
     if not np.allclose(R, R.T, rtol=0.0, atol=1e-12 * rscale):
         raise InputError("R must be symmetric")
-    if np.min(np.linalg.eigvalsh(R)) <= 0.0:
+    rmin = float(np.min(np.linalg.eigvalsh(R)))
+    if rmin <= 0.0:
         raise InputError("R must be positive" if m == 1 else "R must be positive definite")
+    if rmin < np.finfo(float).tiny or rmin < np.finfo(float).eps * rscale:
+        raise NumericalError(
+            f"R is numerically singular (smallest eigenvalue {rmin:.3g}): its inverse in "
+            "K = R^-1 B^T P cannot be formed in double precision")
     if not _stabilisable(A, B):
         raise InputError("(A, B) is not stabilisable: an unstable mode is uncontrollable")
     try:
@@ -131,6 +159,7 @@ def lqr(A, B, Q, R) -> LqrResult:
             f"the Riccati equation has no stabilising solution ((Q, A) not detectable?): {first}"
         ) from None
     K = np.linalg.solve(R, B.T @ P)
+    _check_residual(A, B, Q, R, P, K, rmin)
     poles = np.linalg.eigvals(A - B @ K)
     if not np.all(np.isfinite(P)) or np.max(poles.real) >= 0.0:
         raise InputError(

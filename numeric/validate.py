@@ -11,9 +11,16 @@ from derive.errors import InputError
 
 
 def finite(x, what: str) -> float:
-    """``x`` as a float; InputError unless it is a finite real number (bools refused)."""
+    """``x`` as a float; InputError unless it is a finite real number (bools refused).
+
+    A string goes through the project's own number parser (:func:`derive.parse.parse_number`),
+    never Python's ``float``: that one also takes ``1_0``, ``nan`` and non-ASCII digits."""
     if isinstance(x, bool):
         raise InputError(f"{what} must be a finite number, got {x!r}")
+    if isinstance(x, str):
+        from derive.parse import parse_number
+
+        x = parse_number(x, what=what)
     try:
         v = float(x)
     except (TypeError, ValueError):

@@ -4,6 +4,14 @@ Contract (``../shared/DESIGN.md``, "Command line"): every command takes ``--json
 object on stdout) and fails with ONE line on stderr:
 
 - usage errors and :class:`derive.errors.InputError` -> ``pidkit: error: <message>``, exit 2;
+- numerical failure on legal but extreme inputs -> ``pidkit: error: numerical failure ...``,
+  exit 2: every command runs under :func:`numeric_guard` (numpy overflow and invalid operations
+  raise instead of warning; a ``RuntimeWarning`` of numpy/scipy becomes an error; a singular-matrix
+  ``LinAlgError`` or an ``OverflowError`` becomes :class:`derive.errors.NumericalError`), and
+  results are written by :mod:`reports.strict_json` (no ``NaN``/``Infinity`` ever reaches stdout:
+  infinities are the strings ``"inf"``/``"-inf"``, a NaN is a numerical failure).  A command module
+  that handles floating point itself (``pidkit build``: studies record divergence as data) sets
+  ``NUMERIC_GUARD = False``;
 - any other exception -> ``pidkit: internal error: <Type>: <message>``, exit 1 (the traceback is
   printed only when the environment variable ``PIDKIT_DEBUG=1``).
 
@@ -15,12 +23,13 @@ commands down: its name is still registered and running it reports the import er
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
-import json
 import os
 import pkgutil
 import sys
 import traceback
+import warnings
 from collections.abc import Sequence
 from types import ModuleType
 
@@ -92,19 +101,53 @@ def build_parser() -> PidkitParser:
     return parser
 
 
+def _module(args: argparse.Namespace) -> ModuleType | None:
+    return sys.modules.get(getattr(args.func, "__module__", ""), None)
+
+
+@contextlib.contextmanager
+def numeric_guard(active: bool = True):
+    """Run a command so that floating-point trouble is an error, not a warning or a NaN.
+
+    numpy overflow and invalid operations raise :class:`FloatingPointError` (division by zero and
+    underflow keep their IEEE results: inf and 0 are meaningful there); any ``RuntimeWarning``
+    (numpy's, scipy's ``LinAlgWarning``, an ODE solver's) is raised as an error; all of these,
+    and ``OverflowError`` / ``numpy.linalg.LinAlgError``, leave as
+    :class:`derive.errors.NumericalError` with one line saying what failed."""
+    if not active:
+        yield
+        return
+    import numpy as np
+
+    from derive.errors import NumericalError
+
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="ignore", under="ignore"), \
+                warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            yield
+    except (FloatingPointError, OverflowError, RuntimeWarning, np.linalg.LinAlgError) as exc:
+        what = _one_line(exc) or type(exc).__name__
+        raise NumericalError(
+            f"numerical failure ({what}): the inputs are legal but the computation leaves what "
+            "double precision can represent; try values of a more moderate size") from exc
+
+
 def _emit(args: argparse.Namespace, result: object) -> None:
-    module = sys.modules.get(getattr(args.func, "__module__", ""), None)
+    from reports.strict_json import dumps
+
+    module = _module(args)
     if getattr(args, "json", False):
-        text = json.dumps(result, sort_keys=True)
+        text = dumps(result)
     else:
         fmt = getattr(module, "format_text", None)
-        text = fmt(result) if fmt is not None else json.dumps(result, sort_keys=True, indent=2)
+        text = fmt(result) if fmt is not None else dumps(result, indent=2)
     sys.stdout.write(text.rstrip("\n") + "\n")
     sys.stdout.flush()
 
 
 def _exit_status(args: argparse.Namespace, result: object) -> int:
-    module = sys.modules.get(getattr(args.func, "__module__", ""), None)
+    module = _module(args)
     hook = getattr(module, "exit_status", None)
     return int(hook(result)) if hook is not None else 0
 
@@ -128,8 +171,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # usage errors (2), --help (0)
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     try:
-        result = args.func(args)
-        _emit(args, result)
+        with numeric_guard(getattr(_module(args), "NUMERIC_GUARD", True)):
+            result = args.func(args)
+            _emit(args, result)
         return _exit_status(args, result)
     except InputError as exc:
         if debug:
