@@ -2,44 +2,81 @@
 
 Modelled on PyDy's codegen (one common-subexpression pass over all outputs, array arguments, a
 generated docstring listing the formulas).  We write our own small generator instead of using
-``lambdify`` directly because the generated source must live on disk (``build/gen/``, keyed by
-the SHA-256 of its content) so that what runs is exactly what a reader can open, and a corrupt
-or stale file is detected by its name/content hash mismatch and regenerated.
+``lambdify`` directly because the generated source must live on disk (keyed by the SHA-256 of its
+content) so that what runs is exactly what a reader can open, and a corrupt or stale file is
+detected by its name/content hash mismatch and regenerated.
 
 - :func:`generate` ``(name, exprs, args, doc="") -> f``; ``f(*arrays) -> {output: ndarray}``
   broadcasts over its (numpy) arguments.
-- Folder: ``$PIDKIT_GEN_DIR`` or ``<repo>/build/gen``; files ``<name>-<sha256(source)[:16]>.py``,
-  written through a temporary file and :func:`os.replace`.
+- Folder (:func:`gen_dir`), first that applies: ``$PIDKIT_GEN_DIR``; the folder a caller set
+  with :func:`use_gen_dir` (``pidkit build`` sets ``<build folder>/gen`` for itself and its
+  worker processes); else the user's cache folder, ``platformdirs.user_cache_dir("pidkit")/gen``
+  (``~/.cache/pidkit/gen`` on Linux).  Never the installation, which the user may not be able to
+  write.  The default is the one import outside SymPy and the standard library in ``derive/``
+  (``platformdirs``, imported only when no folder is given).
+- Files ``<name>-<sha256(source)[:16]>.py``, written through a temporary file and
+  :func:`os.replace`; only a regular file is read (:func:`read_regular_file`: a FIFO, device or
+  symlink in its place is never opened or followed, but treated as corrupt and replaced).  A
+  folder that cannot be written (or a folder in the file's place) gives one
+  :class:`~derive.errors.InputError` line naming it.
 - Loaded functions are cached in memory by (folder, hash); the expensive source construction
   (CSE + printing) is cached by the inputs.
 """
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import hashlib
 import keyword
 import os
 import re
+import stat
 import tempfile
 import textwrap
 import types
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 
 import sympy
 from sympy.printing.numpy import NumPyPrinter
 
-__all__ = ["generate", "generate_source", "gen_dir", "source_path", "clear_memory_cache"]
+from derive.errors import InputError
 
-_REPO = Path(__file__).resolve().parents[1]
+__all__ = ["generate", "generate_source", "gen_dir", "default_gen_dir", "use_gen_dir",
+           "source_path", "clear_memory_cache", "read_regular_file", "SpecialFileError"]
+
+ENV = "PIDKIT_GEN_DIR"
 _SOURCE_CACHE: dict[tuple, tuple[str, str]] = {}
 _LOADED: dict[tuple[str, str], Callable] = {}
+_CALLER_DIR: list[Path] = []  # a stack: use_gen_dir() nests
+
+
+def default_gen_dir() -> Path:
+    """``platformdirs.user_cache_dir("pidkit")/gen``: the folder when nothing else is set."""
+    import platformdirs
+
+    return Path(platformdirs.user_cache_dir("pidkit")) / "gen"
 
 
 def gen_dir() -> Path:
-    """The folder for generated modules: ``$PIDKIT_GEN_DIR`` or ``<repo>/build/gen``."""
-    env = os.environ.get("PIDKIT_GEN_DIR")
-    return Path(env) if env else _REPO / "build" / "gen"
+    """The folder for generated modules: ``$PIDKIT_GEN_DIR``, else the innermost
+    :func:`use_gen_dir` folder, else :func:`default_gen_dir`."""
+    env = os.environ.get(ENV)
+    if env:
+        return Path(env)
+    return _CALLER_DIR[-1] if _CALLER_DIR else default_gen_dir()
+
+
+@contextlib.contextmanager
+def use_gen_dir(folder: str | Path) -> Iterator[Path]:
+    """Within the block, generated modules go to ``folder`` unless ``$PIDKIT_GEN_DIR`` is set
+    (the user's choice wins).  Yields the folder :func:`gen_dir` then returns."""
+    _CALLER_DIR.append(Path(folder))
+    try:
+        yield gen_dir()
+    finally:
+        _CALLER_DIR.pop()
 
 
 def clear_memory_cache() -> None:
@@ -136,13 +173,74 @@ def _write_atomic(path: Path, text: str) -> None:
         raise
 
 
-def _read_ok(path: Path, digest: str) -> bytes | None:
-    """The file's bytes if its content hash matches ``digest``, else None."""
+class SpecialFileError(OSError):
+    """The path exists but is not a regular file we may read (``strerror`` says what it is)."""
+
+
+_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO"), (stat.S_ISLNK, "a symlink"),
+          (stat.S_ISCHR, "a device"), (stat.S_ISBLK, "a device"), (stat.S_ISSOCK, "a socket"))
+
+
+def _kind(mode: int) -> str:
+    return next((name for test, name in _KINDS if test(mode)), "not a regular file")
+
+
+def read_regular_file(path: str | Path, limit: int) -> bytes:
+    """The bytes of ``path`` if it is a regular file (not a symlink) of at most ``limit`` bytes.
+
+    Never blocks and never opens a device: the path is ``lstat``-ed first (a folder, FIFO,
+    socket, device or symlink raises :class:`SpecialFileError` without being opened), then
+    opened with ``O_NONBLOCK | O_NOFOLLOW`` and checked again on the descriptor (the same
+    inode, still regular, size within ``limit``).  ``FileNotFoundError`` and other
+    :class:`OSError` pass through.  (Shared with :mod:`reports.cache`.)
+    """
+    path = os.fspath(path)
+    st = os.lstat(path)
+    if not stat.S_ISREG(st.st_mode):
+        raise SpecialFileError(errno.EINVAL, _kind(st.st_mode), path)
+    if st.st_size > limit:
+        raise SpecialFileError(errno.EFBIG, f"larger than {limit} bytes", path)
+    flags = os.O_RDONLY | os.O_NONBLOCK | os.O_NOFOLLOW | getattr(os, "O_CLOEXEC", 0)
     try:
-        data = path.read_bytes()
+        fd = os.open(path, flags)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:  # replaced by a symlink since the lstat
+            raise SpecialFileError(errno.EINVAL, "a symlink", path) from None
+        raise
+    try:
+        fst = os.fstat(fd)
+        if not stat.S_ISREG(fst.st_mode) or (fst.st_dev, fst.st_ino) != (st.st_dev, st.st_ino):
+            raise SpecialFileError(errno.EINVAL, "changing (replaced while being opened)", path)
+        chunks, size = [], 0
+        while size <= limit:
+            chunk = os.read(fd, min(1 << 20, limit + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+        if size > limit:
+            raise SpecialFileError(errno.EFBIG, f"larger than {limit} bytes", path)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
+#: Generated modules are a few kB; anything beyond this is not one of ours.
+MAX_MODULE_BYTES = 16 << 20
+
+
+def _read_ok(path: Path, digest: str) -> bytes | None:
+    """The file's bytes if it is a regular file whose content hash matches ``digest``."""
+    try:
+        data = read_regular_file(path, MAX_MODULE_BYTES)
     except OSError:
         return None
     return data if hashlib.sha256(data).hexdigest()[:16] == digest else None
+
+
+def _reason(exc: OSError) -> str:
+    text = exc.strerror or str(exc) or type(exc).__name__
+    return text[:1].lower() + text[1:]
 
 
 def generate(
@@ -153,6 +251,7 @@ def generate(
     ``exprs`` maps output names to SymPy expressions in the symbols ``args`` (the argument
     order of ``f``).  The module is ``<gen_dir>/<name>-<sha256[:16]>.py``; an existing file
     whose content hash matches its name is reused, a missing or corrupt one is (re)written.
+    Raises :class:`~derive.errors.InputError` when the folder cannot be written.
     """
     key = (name, tuple((k, sympy.sympify(v)) for k, v in exprs.items()), tuple(args), doc)
     cached = _SOURCE_CACHE.get(key)
@@ -165,7 +264,11 @@ def generate(
     path = folder / f"{name}-{digest}.py"
     data = _read_ok(path, digest)
     if data is None:
-        _write_atomic(path, source)
+        try:
+            _write_atomic(path, source)
+        except OSError as exc:
+            raise InputError(f"cannot write generated code to {folder}: {_reason(exc)} (set "
+                             f"{ENV} to a writable folder)") from None
         data = source.encode("utf-8")
     loaded_key = (str(folder.resolve()), digest)
     fn = _LOADED.get(loaded_key)

@@ -1,15 +1,31 @@
-"""Content-addressed cache of study results (``build/cache/<key>.json``).
+"""Content-addressed cache of study results (``<build folder>/cache/<key>.json``).
 
 The key of a study is the sha256 of its key (``ch3/examples``), the canonical JSON of its
 settings, the source text of every ``.py`` file under ``derive/``, ``numeric/``,
 ``reports/studies/`` (and ``reports/study.py``, whose :func:`~reports.study.jsonable` shapes the
-results), the tuning-rule data ``numeric/rules/*.toml``, and the versions of python, numpy, scipy,
-sympy, control and matplotlib.  Any change to any of them recomputes the study.
+results), the tuning-rule data ``numeric/rules/*.toml``, the versions of python, numpy, scipy,
+sympy, control and matplotlib, and the entry format (:data:`FORMAT`).  Any change to any of them
+recomputes the study.
 
-An entry is ``{"sha256": <sha256 of the canonical payload>, "payload": ...}``.  On read, a
-missing, unparsable or mismatching entry is treated as absent (the caller recomputes and
-rewrites it); nothing in the cache is trusted without the check.  Writes are atomic (a temporary
-file in the same folder, then :func:`os.replace`), so a crash never leaves half an entry.
+An entry is ``{"key": <its key>, "payload": ..., "sha256": <sha256 of key, NUL, canonical
+payload>}``: it is bound to its key, so another key's well-formed entry copied over it is a
+mismatch.  :meth:`Cache.load` returns a payload only when every check passes; otherwise the entry
+is treated as absent (the caller recomputes and :meth:`Cache.store` overwrites it) and one
+warning line says why:
+
+- the path is not a regular file (a folder, FIFO, socket, device or symlink: never opened, never
+  followed, see :func:`derive.codegen.read_regular_file`), larger than :data:`MAX_ENTRY_BYTES`
+  (256 MiB; the largest study entry is ~3 MB), or cannot be read;
+- the text is not JSON, or not an object with exactly ``key``/``payload``/``sha256``;
+- the stored key or the hash does not match;
+- the caller's ``check(payload)`` (the payload's shape: :func:`reports.pipeline.payload_problem`
+  for studies) rejects it.
+
+A missing entry is a silent miss.  A cache that cannot be written (read-only, full, a file in
+the way) costs one warning and the caching: the build still succeeds.  Writes are atomic (a
+temporary file in the same folder, then :func:`os.replace`), so a crash never leaves half an
+entry.  Per build at most one warning per entry path, one per kind of read error (an unreadable
+folder fails every entry alike) and one for all write failures.
 
 We hash and store ourselves (no joblib/diskcache): the key must cover source text and library
 versions explicitly, and the entry must be plain JSON that the report can diff and inspect.
@@ -17,15 +33,19 @@ versions explicitly, and the entry must be plain JSON that the report can diff a
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import os
 import platform
+import sys
 import tempfile
+from collections.abc import Callable
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from derive.codegen import SpecialFileError, read_regular_file
 from reports.study import jsonable
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -36,6 +56,11 @@ SOURCE_FILES = ("reports/study.py",)
 SOURCE_GLOBS = ("numeric/rules/*.toml",)
 
 LIBRARIES = ("numpy", "scipy", "sympy", "control", "matplotlib")
+
+#: Entry format, part of every key (entries of an older format are never looked at).
+FORMAT = 2
+#: Entries larger than this are not read (the largest study result is ~3 MB).
+MAX_ENTRY_BYTES = 256 << 20
 
 
 def canonical_json(obj: Any) -> str:
@@ -87,6 +112,7 @@ def study_key(name: str, settings: dict, sources: str, versions: dict[str, str])
     """The cache key of one study: ``name`` (``ch3/examples``), its settings, the source digest
     (:func:`source_digest`) and the library versions (:func:`library_versions`)."""
     return sha256_text(canonical_json({
+        "format": FORMAT,
         "study": name,
         "settings": jsonable(settings),
         "sources": sources,
@@ -111,38 +137,129 @@ def atomic_write_text(path: str | Path, text: str) -> None:
         raise
 
 
+def entry_hash(key: str, payload_text: str) -> str:
+    """The ``sha256`` field of an entry: binds the canonical payload text to its key."""
+    return sha256_text(key + "\0" + payload_text)
+
+
+def _reason(exc: OSError) -> str:
+    text = exc.strerror or str(exc) or type(exc).__name__
+    return text[:1].lower() + text[1:]
+
+
+class Warnings:
+    """One line per distinct problem (``tag``), to ``emit`` (default: stderr).  Shared by the
+    caches of one build so that one problem gives one line."""
+
+    def __init__(self, emit: Callable[[str], None] | None = None):
+        self.emit = emit or (lambda line: sys.stderr.write(line + "\n"))
+        self.tags: set[str] = set()
+        self.messages: list[str] = []
+
+    def __call__(self, tag: str, message: str) -> None:
+        if tag in self.tags:
+            return
+        self.tags.add(tag)
+        self.messages.append(message)
+        self.emit(f"pidkit: warning: {message}")
+
+
 class Cache:
     """Verified JSON entries under ``directory``; ``read=False`` ignores existing entries
-    (``pidkit build --no-cache``) but still writes fresh ones."""
+    (``pidkit build --no-cache``) but still writes fresh ones.  ``warn``: a :class:`Warnings`
+    (shared between caches of one build)."""
 
-    def __init__(self, directory: str | Path, read: bool = True):
+    def __init__(self, directory: str | Path, read: bool = True, warn: Warnings | None = None):
         self.directory = Path(directory)
         self.read = read
+        self.warn = warn if warn is not None else Warnings()
         self.hits = 0
         self.misses = 0
+        self.rejected = 0
 
     def path(self, key: str) -> Path:
         return self.directory / f"{key}.json"
 
-    def load(self, key: str) -> Any | None:
-        """The verified payload for ``key``, or ``None`` (absent, corrupt or mismatching)."""
+    def _reject(self, path: Path, why: str) -> None:
+        self.rejected += 1
+        self.warn(str(path), f"cache entry {path} {why}: ignored, recomputed")
+
+    def load(self, key: str, check: Callable[[Any], str | None] | None = None) -> Any | None:
+        """The verified payload for ``key``, or ``None`` (absent, corrupt or mismatching).
+
+        ``check(payload)`` returns ``None`` for an acceptable payload, else why not.
+        """
         if not self.read:
             self.misses += 1
             return None
-        try:
-            entry = json.loads(self.path(key).read_text(encoding="utf-8"))
-            payload = entry["payload"]
-            ok = isinstance(entry, dict) and entry.get("sha256") == sha256_text(
-                canonical_json(payload))
-        except (OSError, ValueError, KeyError, TypeError):
-            ok = False
-        if not ok:
+        payload, why = self._verified(key, check)
+        if why is not None:
             self.misses += 1
+            if why:
+                self._reject(self.path(key), why)
             return None
         self.hits += 1
         return payload
 
-    def store(self, key: str, payload: Any) -> None:
+    def _verified(self, key: str, check) -> tuple[Any, str | None]:
+        """``(payload, None)``, or ``(None, reason)`` (``""``: simply absent)."""
+        path = self.path(key)
+        try:
+            data = read_regular_file(path, MAX_ENTRY_BYTES)
+        except FileNotFoundError:
+            return None, ""
+        except SpecialFileError as exc:
+            return None, f"is {exc.strerror}"
+        except OSError as exc:
+            if exc.errno == errno.ENOTDIR:
+                self._not_a_folder()
+                return None, ""
+            # one line per kind of failure: an unreadable folder fails every entry alike
+            self.rejected += 1
+            self.warn(f"read:{exc.errno}", f"cache entry {path} cannot be read "
+                      f"({_reason(exc)}): ignored, recomputed")
+            return None, ""
+        try:
+            entry = json.loads(data.decode("utf-8"))
+        except (UnicodeDecodeError, ValueError):
+            return None, "is not valid JSON"
+        if not isinstance(entry, dict) or set(entry) != {"key", "payload", "sha256"}:
+            return None, "is not a cache entry"
+        if entry["key"] != key:
+            return None, "belongs to another key"
+        try:
+            text = canonical_json(entry["payload"])
+        except ValueError:
+            return None, "is not a cache entry"
+        if entry["sha256"] != entry_hash(key, text):
+            return None, "does not match its hash"
+        problem = check(entry["payload"]) if check is not None else None
+        if problem is not None:
+            return None, f"has an invalid payload ({problem})"
+        return entry["payload"], None
+
+    def store(self, key: str, payload: Any) -> bool:
+        """Write the entry for ``key``; on failure one warning and ``False`` (nothing raised)."""
         text = canonical_json(payload)
-        entry = '{"payload":' + text + ',"sha256":"' + sha256_text(text) + '"}\n'
-        atomic_write_text(self.path(key), entry)
+        entry = ('{"key":' + json.dumps(key) + ',"payload":' + text + ',"sha256":"'
+                 + entry_hash(key, text) + '"}\n')
+        path = self.path(key)
+        if len(entry.encode("utf-8")) > MAX_ENTRY_BYTES:
+            self.warn(str(path), f"cache entry {path} would exceed {MAX_ENTRY_BYTES} "
+                      "bytes: not cached")
+            return False
+        try:
+            atomic_write_text(path, entry)
+            return True
+        except OSError as exc:
+            if {str(path), "folder"} & self.warn.tags:  # already said why
+                pass
+            elif self.directory.exists() and not self.directory.is_dir():
+                self._not_a_folder()
+            else:
+                self.warn("store", f"cannot write the cache {self.directory}: {_reason(exc)} "
+                          "(fresh results are not cached)")
+            return False
+
+    def _not_a_folder(self) -> None:
+        self.warn("folder", f"cache folder {self.directory} is not a folder: nothing is cached")

@@ -18,7 +18,20 @@ registered study or a claims file):
    to ``report``, the old one deleted.  An interrupted build (exception, Ctrl-C, kill) leaves the
    previous ``build/report/`` whole; a build that finds ``report/`` missing but a
    ``.report-old-*`` present (killed between the two renames) restores it first, and stale
-   temporary folders are removed.  One build at a time per build folder (a lock file).
+   temporary folders are removed.  The temporary folder is made before the studies run, so an
+   output folder that cannot be written fails at once; it gets the usual permissions (``0777``
+   less the umask: ``0755`` under ``022``), not ``mkdtemp``'s ``0700``.
+
+One build at a time per build folder (:class:`_Lock`: an ``flock`` on an open descriptor of the
+build folder itself, held for the whole build, so deleting a lock file cannot let a second build
+in).  Output problems (``--out ''``, ``--out`` naming a file or a path under one, a read-only or
+full output folder) are one :class:`~derive.errors.InputError` line, ``cannot write the report
+to DIR: permission denied`` (exit 2), and the previous report stays whole.
+
+Generated code (:mod:`derive.codegen`) goes to ``<build folder>/gen`` for the build and its
+worker processes, unless ``$PIDKIT_GEN_DIR`` is set; the study and figure caches are
+``<build folder>/cache`` (:mod:`reports.cache`; an unusable entry is recomputed with one warning
+line on stderr, listed under ``warnings`` in the result).
 
 ``--only ch3`` builds that chapter alone, and the resulting ``build/report/`` *replaces* the
 previous report (the ledger then holds only ch3's claims; the pages say so).  Merging partial
@@ -30,7 +43,9 @@ The build folder is ``$PIDKIT_BUILD_DIR`` if set, else ``build/`` beside ``pypro
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import copy
+import errno
 import fcntl
 import importlib
 import json
@@ -38,6 +53,7 @@ import os
 import pickle
 import pkgutil
 import re
+import secrets
 import shutil
 import sys
 import tempfile
@@ -46,13 +62,16 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from derive import codegen
 from derive.errors import InputError
 from reports import catalogue as catalogue_mod
 from reports import claims as claims_mod
 from reports import figures, ledger, provenance, render
 from reports.cache import (
+    FORMAT,
     ROOT,
     Cache,
+    Warnings,
     canonical_json,
     library_versions,
     sha256_text,
@@ -60,7 +79,7 @@ from reports.cache import (
     study_key,
 )
 from reports.claims import ClaimsError
-from reports.study import REGISTRY, StudyOutput, StudySpec, jsonable
+from reports.study import ARTIFACT_STATUSES, REGISTRY, StudyOutput, StudySpec, jsonable
 
 REPORT = "report"
 TMP_PREFIX = ".report-tmp-"
@@ -114,6 +133,7 @@ class BuildResult:
     cache_misses: int = 0
     figure_cache_hits: int = 0
     wall_time: float = 0.0
+    warnings: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {
@@ -127,6 +147,7 @@ class BuildResult:
             "cache_misses": self.cache_misses,
             "figure_cache_hits": self.figure_cache_hits,
             "wall_time": round(self.wall_time, 3),
+            "warnings": list(self.warnings),
         }
 
 
@@ -226,6 +247,82 @@ def execute(func, settings: dict) -> tuple[dict | None, str | None, str, float]:
         return None, _describe(exc), traceback.format_exc(), time.perf_counter() - t0
 
 
+def _kinds(mapping: dict, types: dict) -> str | None:
+    """Why ``mapping`` lacks a field of ``types`` ({name: type or tuple}), or ``None``."""
+    if not isinstance(mapping, dict):
+        return f"{type(mapping).__name__}, not an object"
+    for name, kind in types.items():
+        if name not in mapping:
+            return f"no {name!r}"
+        if not isinstance(mapping[name], kind):
+            return f"{name!r} is {type(mapping[name]).__name__}"
+    return None
+
+
+#: The fields the pipeline and the renderer read from a study's payload (StudyOutput.to_dict()).
+_VALUE_FIELDS = {"regenerated": object, "corrected": object, "settings": dict,
+                 "downstream": bool, "note": str}
+_ITEM_FIELDS = {
+    "tables": {"id": str, "title": str, "columns": list, "rows": list, "notes": str},
+    "figures": {"id": str, "title": str, "panels": list, "layout": list, "note": str},
+    "artifacts": {"id": str, "status": str, "reason": str},
+    "sections": {"title": str, "html": str},
+}
+
+
+def payload_problem(payload) -> str | None:
+    """Why ``payload`` is not the JSON of a :class:`~reports.study.StudyOutput` the report can
+    use, or ``None``: an object with exactly ``values`` (claim id -> the five fields of
+    :meth:`StudyOutput.value`), ``tables``, ``figures``, ``artifacts`` and ``sections`` (lists of
+    objects with the fields the renderer reads; table rows are lists, figure panels objects,
+    artifact statuses known), not all empty.  A cached entry must pass this to be used: an empty
+    or truncated payload would silently remove content from the report.  (Empty results are
+    therefore never cached: such a study is simply recomputed.)"""
+    if not isinstance(payload, dict):
+        return f"a {type(payload).__name__}, not an object"
+    expected = {"values", *_ITEM_FIELDS}
+    if set(payload) != expected:
+        missing, extra = sorted(expected - set(payload)), sorted(set(payload) - expected)
+        return "fields " + ", ".join([f"missing {m!r}" for m in missing]
+                                     + [f"unexpected {e!r}" for e in extra])
+    values = payload["values"]
+    if not isinstance(values, dict):
+        return "'values' is not an object"
+    for cid, rec in values.items():
+        why = _kinds(rec, _VALUE_FIELDS)
+        if why:
+            return f"value {cid!r}: {why}"
+    for part, fields in _ITEM_FIELDS.items():
+        items = payload[part]
+        if not isinstance(items, list):
+            return f"{part!r} is not a list"
+        for i, item in enumerate(items):
+            why = _kinds(item, fields)
+            if why:
+                return f"{part}[{i}]: {why}"
+            if part == "tables" and not all(isinstance(r, list) for r in item["rows"]):
+                return f"tables[{i}]: a row is not a list"
+            if part == "figures" and not all(isinstance(p, dict) for p in item["panels"]):
+                return f"figures[{i}]: a panel is not an object"
+            if part == "artifacts" and item["status"] not in ARTIFACT_STATUSES:
+                return f"artifacts[{i}]: unknown status {item['status']!r}"
+    if not any(payload.values()):
+        return "empty"
+    return None
+
+
+def svg_problem(text) -> str | None:
+    """Why a cached figure is not SVG text, or ``None``."""
+    if not isinstance(text, str):
+        return f"a {type(text).__name__}, not text"
+    return None if "<svg" in text[:4096] and text.rstrip().endswith("</svg>") else "not SVG"
+
+
+def _init_worker(gen: str) -> None:
+    """Worker processes of ``--jobs N`` write generated code where the build does."""
+    os.environ[codegen.ENV] = gen
+
+
 def _picklable(func) -> bool:
     try:
         pickle.dumps(func)
@@ -242,7 +339,7 @@ def run_studies(specs: list[StudySpec], cache: Cache, *, jobs: int = 1, sources:
                      cache_key=study_key(s.key, s.settings, sources, versions)) for s in specs]
     todo = []
     for run, spec in zip(runs, specs, strict=True):
-        payload = cache.load(run.cache_key)
+        payload = cache.load(run.cache_key, check=payload_problem)
         if payload is not None:
             run.output, run.cached = payload, True
         else:
@@ -252,7 +349,8 @@ def run_studies(specs: list[StudySpec], cache: Cache, *, jobs: int = 1, sources:
     pool, futures, local = None, {}, todo
     if jobs > 1 and len(todo) > 1:
         # submit before the progress bar exists: the workers fork without its monitor thread
-        pool = cf.ProcessPoolExecutor(max_workers=min(jobs, len(todo)))
+        pool = cf.ProcessPoolExecutor(max_workers=min(jobs, len(todo)), initializer=_init_worker,
+                                      initargs=(str(codegen.gen_dir()),))
         local = [(run, spec) for run, spec in todo if not _picklable(spec.func)]
         in_process = {id(run) for run, _ in local}
         for run, spec in todo:
@@ -283,7 +381,7 @@ def run_studies(specs: list[StudySpec], cache: Cache, *, jobs: int = 1, sources:
 
 def _finish(run: StudyRun, result, cache: Cache) -> None:
     run.output, run.error, run.traceback, run.seconds = result
-    if run.output is not None:
+    if run.output is not None and payload_problem(run.output) is None:
         cache.store(run.cache_key, run.output)
 
 
@@ -347,44 +445,153 @@ def check_outputs(runs: list[StudyRun], claim_ids: set[str], all_entries) -> dic
 # the atomic report folder
 
 
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        with contextlib.suppress(OSError):
+            path.unlink()
+
+
 def recover(build: Path) -> None:
     """Restore a report lost between the two renames of a swap; remove stale temporary folders."""
     report = build / REPORT
     olds = sorted(build.glob(OLD_PREFIX + "*"), key=lambda p: p.stat().st_mtime)
-    if not report.exists() and olds:
+    if not report.exists() and not report.is_symlink() and olds:
         os.rename(olds.pop(), report)
     for p in olds + list(build.glob(TMP_PREFIX + "*")):
-        shutil.rmtree(p, ignore_errors=True)
+        _remove(p)
+
+
+def report_tmp(build: Path) -> Path:
+    """A new empty ``build/.report-tmp-<random>/`` with mode ``0777`` less the umask (``0755``
+    under the usual ``022``; :func:`tempfile.mkdtemp` would make it ``0700``)."""
+    while True:
+        path = build / f"{TMP_PREFIX}{secrets.token_hex(6)}"
+        try:
+            os.mkdir(path, 0o777)
+            return path
+        except FileExistsError:
+            continue
 
 
 def swap_in(tmp: Path, build: Path) -> None:
+    """Rename ``tmp`` to ``build/report`` (the previous report aside, then deleted); if the second
+    rename fails the previous report is put back."""
     report = build / REPORT
     old = None
-    if report.exists():
+    if report.exists() or report.is_symlink():
         old = Path(tempfile.mkdtemp(prefix=OLD_PREFIX, dir=build))
         os.rmdir(old)
         os.rename(report, old)
-    os.rename(tmp, report)
+    try:
+        os.rename(tmp, report)
+    except BaseException:
+        if old is not None:
+            os.rename(old, report)
+        raise
     if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+        _remove(old)
+
+
+#: errno values that mean "the output folder cannot take the report" (not a bug of ours).
+OUTPUT_ERRNOS = frozenset(getattr(errno, name) for name in (
+    "EACCES", "EPERM", "EROFS", "ENOSPC", "EDQUOT", "EFBIG", "ENOTDIR", "EISDIR", "EEXIST",
+    "ENAMETOOLONG", "ELOOP", "EMLINK", "ENOENT", "EIO") if hasattr(errno, name))
+
+
+def _within(path, folder: Path) -> bool:
+    try:
+        Path(os.path.abspath(os.fsdecode(path))).relative_to(os.path.abspath(folder))
+        return True
+    except ValueError:
+        return False
+
+
+def output_error(build: Path, exc: OSError) -> InputError | None:
+    """``cannot write the report to DIR: <reason>`` for an error writing the build folder (an
+    ``OUTPUT_ERRNOS`` error on a path inside it, or on no path, as a full disk's ``write``),
+    else ``None`` (the error is something else and passes through)."""
+    if exc.errno not in OUTPUT_ERRNOS:
+        return None
+    names = [n for n in (exc.filename, exc.filename2) if n is not None]
+    if names and not any(_within(n, build) or _within(build, n) for n in names):
+        return None
+    reason = exc.strerror or os.strerror(exc.errno)
+    return InputError(f"cannot write the report to {build}: {reason[:1].lower()}{reason[1:]}")
+
+
+def prepare_output(out: str | Path | None) -> Path:
+    """The build folder (:func:`build_dir`), created; ``InputError`` when it cannot be."""
+    if out is not None and os.fspath(out) == "":
+        raise InputError("cannot write the report to '': the folder name is empty")
+    build = build_dir(out)
+    if build.exists() and not build.is_dir():
+        raise InputError(f"cannot write the report to {build}: not a directory")
+    try:
+        build.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise (output_error(build, exc) or exc) from None
+    return build
 
 
 class _Lock:
+    """One build at a time per build folder: an exclusive ``flock`` on an open descriptor of the
+    build folder itself, held for the whole build.
+
+    A lock *file* would not do: deleted while a build holds it, the next build creates and locks
+    a new file (another inode) and runs beside the first; the folder cannot be deleted from
+    under the build without deleting the build.  Where the file system refuses ``flock`` on a
+    folder (some network file systems), the lock falls back to ``.build.lock`` with the usual
+    check (after locking, the path must still name the locked inode, else lock again), which
+    covers a lock file replaced between open and lock but not one deleted while held.
+    """
+
+    FILE = ".build.lock"
+
     def __init__(self, build: Path):
-        self.path = build / ".build.lock"
+        self.build = build
+        self.fd: int | None = None
+
+    def _busy(self):
+        return InputError(f"another pidkit build is running in {self.build}")
 
     def __enter__(self):
-        self.f = open(self.path, "w")  # noqa: SIM115 - held for the whole build
+        fd = os.open(self.build, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0) | os.O_CLOEXEC)
         try:
-            fcntl.flock(self.f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            self.f.close()
-            raise InputError(f"another pidkit build is running in {self.path.parent}") from None
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise self._busy() from None
+        except OSError:  # flock on a folder refused: the lock file
+            os.close(fd)
+            fd = self._lock_file()
+        self.fd = fd
         return self
 
+    def _lock_file(self) -> int:
+        path = self.build / self.FILE
+        while True:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise self._busy() from None
+            try:
+                st = os.stat(path)
+            except FileNotFoundError:
+                st = None
+            fst = os.fstat(fd)
+            if st is not None and (st.st_dev, st.st_ino) == (fst.st_dev, fst.st_ino):
+                return fd
+            os.close(fd)  # replaced or deleted between open and lock: lock the new one
+
     def __exit__(self, *exc):
-        fcntl.flock(self.f, fcntl.LOCK_UN)
-        self.f.close()
+        if self.fd is not None:
+            fcntl.flock(self.fd, fcntl.LOCK_UN)
+            os.close(self.fd)
+            self.fd = None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -395,10 +602,11 @@ def _figure_svg(cache: Cache, versions: dict):
     figures_src = sha256_text(Path(figures.__file__).read_text(encoding="utf-8"))
 
     def svg(fig: dict) -> str:
-        key = sha256_text(canonical_json({"figure": fig, "renderer": figures_src,
+        key = sha256_text(canonical_json({"format": FORMAT, "figure": fig,
+                                          "renderer": figures_src,
                                           "matplotlib": versions.get("matplotlib")}))
-        text = cache.load(key)
-        if not isinstance(text, str):
+        text = cache.load(key, check=svg_problem)
+        if text is None:
             text = figures.render_svg(fig)
             cache.store(key, text)
         return text
@@ -438,49 +646,82 @@ def build(
     chosen, partial = select_chapters(chapters, registry, claims_dir, entries_all,
                                       extra=[f[1] for f in failures])
     claims = claims_mod.load_chapters(chosen, claims_dir)
-    build = build_dir(out)
-    build.mkdir(parents=True, exist_ok=True)
+    build = prepare_output(out)
+    try:
+        return _locked_build(build, t0=t0, chosen=chosen, partial=partial, claims=claims,
+                             registry=registry, failures=failures, entries_all=entries_all,
+                             jobs=jobs, use_cache=use_cache, root=root, progress=progress)
+    except OSError as exc:
+        err = output_error(build, exc)
+        if err is None:
+            raise
+        raise err from None
+
+
+def _warnings() -> Warnings:
+    """Cache warnings on stderr, above the progress bar when there is one."""
+    from tqdm import tqdm
+
+    return Warnings(lambda line: tqdm.write(line, file=sys.stderr))
+
+
+def _locked_build(build: Path, *, t0, chosen, partial, claims, registry, failures, entries_all,
+                  jobs, use_cache, root, progress) -> BuildResult:
     with _Lock(build):
         recover(build)
-        cache = Cache(build / "cache", read=use_cache)
-        fig_cache = Cache(build / "cache", read=use_cache)
-        versions = library_versions()
-        sources = source_digest(root)
-        specs = [s for ch in chosen
-                 for s in sorted(registry.get(ch, []), key=lambda sp: section_key(sp.title))]
-        runs = run_studies(specs, cache, jobs=jobs, sources=sources, versions=versions,
-                           progress=progress)
-        for module, ch, error, tb in failures:
-            if ch is None or ch in chosen:
-                name = module.rsplit(".", 1)[-1]
-                runs.append(StudyRun(key=f"{ch or '?'}/{name}", chapter=ch or "?", name=name,
-                                     title=f"{name} (failed to import)", module=module,
-                                     settings={}, error=f"import failed: {error}", traceback=tb))
-        values = collect_values(runs)
-        claim_entries = ledger.claim_entries(claims, values)
-        declared = check_outputs(runs, {c.id for c in claims}, entries_all)
-        entries = _ledger_entries(entries_all, chosen, partial, declared)
-        artifacts = ledger.artifact_entries(entries, declared, render.planned_files(runs))
-        studies = {r.key: {"cache_key": r.cache_key, "title": r.title, "module": r.module,
-                           "settings": r.settings, "status": "crashed" if r.error else "ok"}
-                   for r in runs}
-        doc = ledger.document(claim_entries, artifacts,
-                              provenance.provenance(chosen, partial, sources, studies, root))
-        summary = ledger.summary(doc)
-        tmp = Path(tempfile.mkdtemp(prefix=TMP_PREFIX, dir=build))
+        tmp = report_tmp(build)  # first write: an unwritable folder fails before the studies
         try:
-            render.write_report(tmp, doc=doc, runs=runs, entries=entries, summary=summary,
-                                chapters=chosen, claim_chapters={c.id: c.chapter for c in claims},
-                                svg=_figure_svg(fig_cache, versions))
+            with codegen.use_gen_dir(build / "gen"):
+                warn = _warnings()
+                cache = Cache(build / "cache", read=use_cache, warn=warn)
+                fig_cache = Cache(build / "cache", read=use_cache, warn=warn)
+                result = _build_into(tmp, build, chosen=chosen, partial=partial,
+                                     claims=claims, registry=registry, failures=failures,
+                                     entries_all=entries_all, jobs=jobs, cache=cache,
+                                     fig_cache=fig_cache, root=root, progress=progress)
             swap_in(tmp, build)
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise
+    result.warnings = list(warn.messages)
+    result.wall_time = time.perf_counter() - t0
+    return result
+
+
+def _build_into(tmp: Path, build: Path, *, chosen, partial, claims, registry, failures,
+                entries_all, jobs, cache, fig_cache, root, progress) -> BuildResult:
+    """Run the studies and write the whole report into ``tmp``."""
+    versions = library_versions()
+    sources = source_digest(root)
+    specs = [s for ch in chosen
+             for s in sorted(registry.get(ch, []), key=lambda sp: section_key(sp.title))]
+    runs = run_studies(specs, cache, jobs=jobs, sources=sources, versions=versions,
+                       progress=progress)
+    for module, ch, error, tb in failures:
+        if ch is None or ch in chosen:
+            name = module.rsplit(".", 1)[-1]
+            runs.append(StudyRun(key=f"{ch or '?'}/{name}", chapter=ch or "?", name=name,
+                                 title=f"{name} (failed to import)", module=module,
+                                 settings={}, error=f"import failed: {error}", traceback=tb))
+    values = collect_values(runs)
+    claim_entries = ledger.claim_entries(claims, values)
+    declared = check_outputs(runs, {c.id for c in claims}, entries_all)
+    entries = _ledger_entries(entries_all, chosen, partial, declared)
+    artifacts = ledger.artifact_entries(entries, declared, render.planned_files(runs))
+    studies = {r.key: {"cache_key": r.cache_key, "title": r.title, "module": r.module,
+                       "settings": r.settings, "status": "crashed" if r.error else "ok"}
+               for r in runs}
+    doc = ledger.document(claim_entries, artifacts,
+                          provenance.provenance(chosen, partial, sources, studies, root))
+    summary = ledger.summary(doc)
+    render.write_report(tmp, doc=doc, runs=runs, entries=entries, summary=summary,
+                        chapters=chosen, claim_chapters={c.id: c.chapter for c in claims},
+                        svg=_figure_svg(fig_cache, versions))
     return BuildResult(
         report_dir=build / REPORT, chapters=chosen, partial=partial, summary=summary,
         crashed=[{"study": r.key, "error": r.error} for r in runs if r.error],
         studies=len(runs), cache_hits=cache.hits, cache_misses=cache.misses,
-        figure_cache_hits=fig_cache.hits, wall_time=time.perf_counter() - t0,
+        figure_cache_hits=fig_cache.hits,
     )
 
 

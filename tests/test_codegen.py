@@ -2,12 +2,15 @@
 
 import hashlib
 import re
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 import sympy
 
 from derive import codegen
+from derive.errors import InputError
 
 x, y, z = sympy.symbols("x y z")
 EXPRS = {
@@ -110,3 +113,106 @@ def test_bad_input():
         codegen.generate_source("bad", {"r": x + y}, [x])
     with pytest.raises(ValueError, match="identifier"):
         codegen.generate_source("not a name", {"r": x}, [x])
+
+
+# --- where the generated modules go (issue 10, item 7) ----------------------------------------
+
+def test_folder_precedence(tmp_path, monkeypatch):
+    """$PIDKIT_GEN_DIR, else the caller's folder (the build's), else the user's cache folder;
+    never the installation (which the user may not be able to write)."""
+    import platformdirs
+
+    monkeypatch.delenv("PIDKIT_GEN_DIR", raising=False)
+    default = Path(platformdirs.user_cache_dir("pidkit")) / "gen"
+    assert codegen.gen_dir() == codegen.default_gen_dir() == default
+    repo = Path(codegen.__file__).resolve().parents[1]
+    assert not default.resolve().is_relative_to(repo)
+    with codegen.use_gen_dir(tmp_path / "a") as used:
+        assert used == codegen.gen_dir() == tmp_path / "a"
+        with codegen.use_gen_dir(tmp_path / "b"):
+            assert codegen.gen_dir() == tmp_path / "b"
+        assert codegen.gen_dir() == tmp_path / "a"
+        monkeypatch.setenv("PIDKIT_GEN_DIR", str(tmp_path / "env"))
+        assert codegen.gen_dir() == tmp_path / "env"  # the user's choice wins
+        monkeypatch.setenv("PIDKIT_GEN_DIR", "")  # empty: unset
+        assert codegen.gen_dir() == tmp_path / "a"
+    assert codegen.gen_dir() == default
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="XDG_CACHE_HOME is Linux's")
+def test_default_follows_the_platform_cache_folder(tmp_path, monkeypatch):
+    monkeypatch.delenv("PIDKIT_GEN_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    codegen.clear_memory_cache()
+    f = codegen.generate("demo", EXPRS, [x, y, z])
+    assert Path(f.source_path).parent == tmp_path / "xdg" / "pidkit" / "gen"
+    codegen.clear_memory_cache()
+
+
+def test_unwritable_folder_is_one_input_error(tmp_path, monkeypatch):
+    """A folder that cannot be made (under a regular file: refused even to root) is a one-line
+    InputError naming it and the fix, not a traceback."""
+    (tmp_path / "file").write_text("x")
+    monkeypatch.setenv("PIDKIT_GEN_DIR", str(tmp_path / "file" / "gen"))
+    codegen.clear_memory_cache()
+    with pytest.raises(InputError) as info:
+        codegen.generate("demo", EXPRS, [x, y, z])
+    msg = str(info.value)
+    assert msg == (f"cannot write generated code to {tmp_path / 'file' / 'gen'}: not a directory "
+                   "(set PIDKIT_GEN_DIR to a writable folder)")
+    codegen.clear_memory_cache()
+
+
+def test_permission_denied_is_one_input_error(gen_dir, monkeypatch):
+    def refuse(path, text):
+        raise PermissionError(13, "Permission denied", str(path))
+
+    monkeypatch.setattr(codegen, "_write_atomic", refuse)
+    with pytest.raises(InputError, match=r"cannot write generated code to .*: permission denied"):
+        codegen.generate("demo", EXPRS, [x, y, z])
+
+
+def test_existing_module_is_used_without_writing(gen_dir, monkeypatch):
+    """A folder holding the right module needs no write (a shared read-only folder works)."""
+    f = codegen.generate("demo", EXPRS, [x, y, z])
+    codegen.clear_memory_cache()
+    monkeypatch.setattr(codegen, "_write_atomic", lambda p, t: pytest.fail("wrote"))
+    assert codegen.generate("demo", EXPRS, [x, y, z]).source_path == f.source_path
+
+
+@pytest.mark.parametrize("kind", ["fifo", "directory", "symlink"])
+def test_special_file_in_place_of_a_module(gen_dir, kind):
+    """A FIFO (would block a plain read) or a symlink is never read: regenerated in its place;
+    a folder cannot be replaced: a clear InputError."""
+    import os
+    import threading
+
+    f = codegen.generate("demo", EXPRS, [x, y, z])
+    path = Path(f.source_path)
+    good = path.read_text()
+    path.unlink()
+    codegen.clear_memory_cache()
+    if kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "directory":
+        path.mkdir()
+    else:
+        (gen_dir / "elsewhere.py").write_text(good)
+        path.symlink_to(gen_dir / "elsewhere.py")
+    box = {}
+
+    def target():
+        try:
+            box["f"] = codegen.generate("demo", EXPRS, [x, y, z])
+        except Exception as exc:  # noqa: BLE001 - inspected below
+            box["error"] = exc
+
+    th = threading.Thread(target=target, daemon=True)
+    th.start()
+    th.join(20.0)
+    assert not th.is_alive(), "blocked"
+    if kind == "directory":
+        assert isinstance(box["error"], InputError) and "is a directory" in str(box["error"])
+    else:
+        assert path.is_file() and not path.is_symlink() and path.read_text() == good
+        assert float(box["f"](1.0, 2.0, 3.0)["w"]) == 2.0

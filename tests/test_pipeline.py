@@ -350,6 +350,9 @@ def test_corrupt_or_tampered_cache_entries_are_recomputed(project):
     result = pipeline.build(**project)
     assert (result.cache_hits, result.cache_misses) == (0, 3)
     assert tree(project["out"] / "report") == first
+    assert [w.split(" ")[2] for w in result.warnings] == [  # one line each; absent: silent
+        str(cache / f"{keys[0]}.json"), str(cache / f"{keys[1]}.json")]
+    assert "not valid JSON" in result.warnings[0] and "hash" in result.warnings[1]
     rewritten = json.loads((cache / f"{keys[1]}.json").read_text(encoding="utf-8"))
     assert rewritten["payload"]["values"]["c/none"]["regenerated"] is None
 
