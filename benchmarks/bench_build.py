@@ -1,7 +1,7 @@
 """Wall time of ``pidkit build --only ch3`` through the pipeline API: cold and warm cache.
 
-Cold: a fresh build folder every round (no study or figure cache; the code generated under
-``build/gen`` by :mod:`derive.codegen` is not part of the build folder and may be warm).
+Cold: a fresh build folder every round (no study or figure cache, and no generated code: the
+build puts the code of :mod:`derive.codegen` under ``<build folder>/gen``, so it is regenerated).
 Warm: every study and figure comes from the cache; what remains is hashing the sources,
 assessing the claims and writing the report.  Skips when no ch3 study is registered.
 
