@@ -24,6 +24,20 @@ Comparison: numbers within ``max(abs, rel * |value|)``; infinities are equal onl
 infinity (``"inf"`` == ``"inf"``); non-numeric strings compare equal after trimming; anything else
 (lists, complex pairs) never matches a printed number.
 
+**Basis** (:data:`reports.claims.BASES`, ``docs/tolerance-policy.md``): every entry records what
+an agreement means (``computed``, ``as-printed-formula``, ``fitted``, ``by-construction``,
+``input``), from the claims file; a study that declares a basis for a value must agree
+(:class:`~reports.claims.ClaimsError` otherwise, like a value without a claim).  The status keeps
+its meaning; the summaries count ``reproduced`` only where the basis is ``computed`` and show the
+others under their own names (:func:`verdict`).
+
+**Groups**: the claims of one computation share a ``group``
+(:attr:`reports.claims.Claim.group_id`: a simulated table row's index set by default, or what the
+claims file declares).
+``group_status`` is ``reproduced`` only if every computable member is; a ``computed`` claim that
+reproduces while its group does not is counted as ``reproduced (group differs)``: agreement by
+coincidence is not a reproduction.
+
 The file is deterministic: claims in claims-file order, artifacts in catalogue order, sorted keys,
 floats at ``repr`` precision, no timestamps.
 """
@@ -36,7 +50,7 @@ from collections import Counter
 from typing import Any
 
 from reports.catalogue import NOT_REGENERABLE, Entry
-from reports.claims import Claim, ClaimsError, as_number
+from reports.claims import BASES, Claim, ClaimsError, as_number
 from reports.study import jsonable
 
 SCHEMA = 1
@@ -53,6 +67,30 @@ STATUSES = (
 MISSING = "missing"
 
 DOWNSTREAM_DIAGNOSIS = "reproduced only from the thesis's own stated intermediate values"
+
+REPRODUCED = ("reproduced", "reproduced-downstream")
+
+#: How a reproduced claim of each non-computed basis is shown in the summaries.
+BASIS_LABELS = {
+    "as-printed-formula": "as-printed formula",
+    "fitted": "fitted",
+    "by-construction": "by construction",
+    "input": "input echo",
+}
+GROUP_DIFFERS = "group differs"
+
+#: The verdicts of the summaries, in display order: ``reproduced`` is reproduced by computation.
+VERDICTS = (
+    "reproduced",
+    f"reproduced ({GROUP_DIFFERS})",
+    *(f"reproduced ({BASIS_LABELS[b]})" for b in BASES if b != "computed"),
+    "reproduced-downstream",
+    f"reproduced-downstream ({GROUP_DIFFERS})",
+    *(f"reproduced-downstream ({BASIS_LABELS[b]})" for b in BASES if b != "computed"),
+    "differs-diagnosed",
+    "differs-undiagnosed",
+    "not-reproducible",
+)
 
 
 def within(regenerated: Any, claim: Claim) -> bool:
@@ -74,8 +112,13 @@ def _join(*notes: str) -> str:
     return "; ".join(n.strip() for n in notes if n and n.strip())
 
 
-def assess(claim: Claim, value: dict | None, study: str | None = None) -> dict:
-    """The ledger entry of one claim; ``value`` is the study's record (``StudyOutput.values``)."""
+def assess(claim: Claim, value: dict | None, study: str | None = None,
+           declaring: set | None = None) -> dict:
+    """The ledger entry of one claim; ``value`` is the study's record (``StudyOutput.values``).
+
+    ``declaring``: the studies that declare a basis for some value; their undeclared values
+    count as ``computed`` in the basis check (a study that knows its echoes, fits and printed
+    formulas says so for every value)."""
     settings = dict(jsonable((value or {}).get("settings") or {}))
     settings.update(jsonable(claim.settings))
     regenerated = value.get("regenerated") if value else None
@@ -105,6 +148,13 @@ def assess(claim: Claim, value: dict | None, study: str | None = None) -> dict:
             status = "reproduced"
     else:
         status = "differs-diagnosed" if diagnosis else "differs-undiagnosed"
+    declared = (value or {}).get("basis")
+    if declared is None and study in (declaring or ()):
+        declared = "computed"  # a study that declares bases answers for all of its values
+    if declared is not None and declared != claim.basis:
+        raise ClaimsError(f"{claim.source}: claim {claim.id!r}: basis {claim.basis!r} in the "
+                          f"claims file, but study {study} declares {declared!r}")
+    basis_note = claim.basis_note or ((value or {}).get("basis_note") or "").strip()
     return {
         "id": claim.id,
         "artifact": claim.artifact,
@@ -113,12 +163,62 @@ def assess(claim: Claim, value: dict | None, study: str | None = None) -> dict:
         "regenerated": regenerated,
         "corrected": corrected,
         "status": status,
+        "basis": claim.basis,
+        "basis_note": basis_note,
+        "quantity": claim.quantity,
         "diagnosis": diagnosis,
         "settings": settings,
         "tolerance": dict(claim.tolerance),
+        "tolerance_reason": claim.tolerance_reason,
+        "group": claim.group_id,
+        "group_status": status,  # set for the whole group by claim_entries
         "study": study if value is not None else None,
         "note": note,
     }
+
+
+def group_status(statuses: list[str]) -> str:
+    """The verdict of one computation from its computable members' statuses: ``reproduced``
+    only if every one is, ``reproduced-downstream`` if every one is reproduced one way or the
+    other, else the worst of them (``differs-undiagnosed``, ``differs-diagnosed``,
+    ``not-reproducible``); ``not-reproducible`` when no member is computable."""
+    if not statuses:
+        return "not-reproducible"
+    if all(s == "reproduced" for s in statuses):
+        return "reproduced"
+    if all(s in REPRODUCED for s in statuses):
+        return "reproduced-downstream"
+    for worst in ("differs-undiagnosed", "differs-diagnosed", "not-reproducible"):
+        if worst in statuses:
+            return worst
+    raise AssertionError(statuses)  # pragma: no cover
+
+
+def set_groups(entries: list[dict], claims: list[Claim]) -> None:
+    """Give every entry its group's verdict (``group_status``) over the group's computable
+    members."""
+    computable = {c.id for c in claims if c.computable}
+    members: dict[str, list[str]] = {}
+    for e in entries:
+        if e["id"] in computable:
+            members.setdefault(e["group"], []).append(e["status"])
+    for e in entries:
+        e["group_status"] = group_status(members.get(e["group"], []))
+
+
+def verdict(entry: dict) -> str:
+    """The summary label of a ledger entry: the status, qualified for a reproduced claim whose
+    basis is not ``computed`` (``reproduced (input echo)``) or whose group is not reproduced
+    (``reproduced (group differs)``).  Plain ``reproduced`` is reproduced by computation."""
+    status = entry.get("status", "")
+    if status not in REPRODUCED:
+        return status
+    basis = entry.get("basis", "computed")
+    if basis != "computed":
+        return f"{status} ({BASIS_LABELS.get(basis, basis)})"
+    if entry.get("group_status", status) not in REPRODUCED:
+        return f"{status} ({GROUP_DIFFERS})"
+    return status
 
 
 def check_unclaimed(values: dict[str, tuple[str, dict]], claims: list[Claim]) -> None:
@@ -135,10 +235,12 @@ def check_unclaimed(values: dict[str, tuple[str, dict]], claims: list[Claim]) ->
 def claim_entries(claims: list[Claim], values: dict[str, tuple[str, dict]]) -> list[dict]:
     """Assess every claim (claims-file order); ``values`` maps claim id -> (study key, record)."""
     check_unclaimed(values, claims)
+    declaring = {study for study, rec in values.values() if rec.get("basis") is not None}
     out = []
     for c in claims:
         study, value = values.get(c.id, (None, None))
-        out.append(assess(c, value, study))
+        out.append(assess(c, value, study, declaring))
+    set_groups(out, claims)
     return out
 
 
@@ -178,15 +280,36 @@ def dumps(doc: dict) -> str:
     return json.dumps(doc, sort_keys=True, indent=1, allow_nan=False, ensure_ascii=False) + "\n"
 
 
+def _ordered(counter: Counter, order) -> dict:
+    known = {k: counter[k] for k in order if counter.get(k)}
+    return known | dict(sorted((k, v) for k, v in counter.items() if k not in known))
+
+
 def summary(doc: dict) -> dict:
-    """Counts by status and the visible defects (missing claims and artifacts)."""
+    """Counts by status, by verdict (reproduced by computation apart from the other bases and
+    from reproduced claims whose group differs) and by basis, and the visible defects (missing
+    claims and artifacts).
+
+    ``claims``: counts by ``status`` (all bases); ``verdicts``: counts by :func:`verdict`;
+    ``reproduced_by_computation``: the plain ``reproduced`` verdicts; ``bases``: {basis:
+    {status: n}}; ``group_differs``: ids of claims that reproduce while their group does not.
+    """
     claims = doc.get("claims", [])
     artifacts = doc.get("artifacts", [])
     missing = [c["id"] for c in claims if c.get("study") is None
                and c.get("status") == "differs-undiagnosed" and c.get("regenerated") is None]
     missing_set = set(missing)
+    verdicts = Counter(verdict(c) for c in claims)
+    bases: dict[str, Counter] = {}
+    for c in claims:
+        bases.setdefault(c.get("basis", "computed"), Counter())[c["status"]] += 1
     return {
         "claims": dict(sorted(Counter(c["status"] for c in claims).items())),
+        "verdicts": _ordered(verdicts, VERDICTS),
+        "reproduced_by_computation": verdicts.get("reproduced", 0),
+        "bases": {b: _ordered(bases[b], STATUSES) for b in [*BASES, *sorted(bases)]
+                  if b in bases},
+        "group_differs": [c["id"] for c in claims if verdict(c).endswith(f"({GROUP_DIFFERS})")],
         "artifacts": dict(sorted(Counter(a["status"] for a in artifacts).items())),
         "n_claims": len(claims),
         "n_artifacts": len(artifacts),

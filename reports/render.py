@@ -33,7 +33,8 @@ import jinja2
 from markupsafe import Markup
 
 from reports.catalogue import Entry
-from reports.ledger import STATUSES, dumps
+from reports.claims import BASES
+from reports.ledger import REPRODUCED, STATUSES, VERDICTS, dumps, verdict
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 
@@ -152,7 +153,9 @@ def _cell(cell: Any, claims: dict[str, dict]) -> dict:
         scale = c.get("scale", 1.0)
         reg = in_printed_units(c["regenerated"], scale)
         cor = in_printed_units(c["corrected"], scale)
-        title = f"{c['id']} ({c['status']})"
+        title = f"{c['id']} ({c['status']}; basis {c.get('basis', 'computed')})"
+        if c.get("group_status", c["status"]) != c["status"]:
+            title += f"; its group {c['group']}: {c['group_status']}"
         if scale != 1.0:
             title += f"; values {_scale_text(scale)}"
         if c.get("diagnosis"):
@@ -281,13 +284,31 @@ def _settings_view(settings: dict) -> dict:
             for name, s in sorted(settings.items())}
 
 
+def verdict_class(v: str) -> str:
+    """CSS class of a verdict badge: the status's, or ``st-qualified`` for a reproduced claim of
+    another basis or whose group differs (reproduced, but not by computation)."""
+    if v in REPRODUCED or v in STATUSES:
+        return f"st-{v}"
+    return "st-qualified"
+
+
+def _verdict_counts(claims: list[dict]) -> dict:
+    counts = Counter(verdict(c) for c in claims)
+    return {v: counts[v] for v in VERDICTS if counts.get(v)}
+
+
 def _ledger_rows(claims: list[dict]) -> list[dict]:
     rows = []
     for c in claims:
+        v = verdict(c)
         scale = c.get("scale", 1.0)
         reg = in_printed_units(c["regenerated"], scale)
         cor = in_printed_units(c["corrected"], scale)
-        rows.append({**c, "printed_text": show_printed(c["printed"]),
+        rows.append({**c, "verdict": v, "verdict_class": verdict_class(v),
+                     "basis": c.get("basis", "computed"), "basis_note": c.get("basis_note", ""),
+                     "group": c.get("group", ""),
+                     "group_status": c.get("group_status", c["status"]),
+                     "printed_text": show_printed(c["printed"]),
                      "scale_text": _scale_text(scale),
                      "regenerated_text": show(reg), "regenerated_full": exact(c["regenerated"]),
                      "corrected_text": "" if c["corrected"] is None else show(cor),
@@ -360,12 +381,14 @@ def write_pages(dest: Path, *, doc: dict, runs, entries: list[Entry], summary: d
         chapter_views.append({
             "name": ch, "label": _chapter_label(ch), "studies": studies,
             "crashed": sum(1 for r in ch_runs if r.error),
-            "claim_counts": dict(sorted(Counter(c["status"] for c in ch_claims).items())),
+            "claim_counts": _verdict_counts(ch_claims),
             "artifact_counts": dict(sorted(Counter(a["status"] for a in ch_arts).items())),
             "artifacts": ch_arts,
         })
     common = {"chapters": chapter_views, "partial": prov.get("partial", False),
-              "provenance": prov, "summary": summary, "claim_statuses": STATUSES}
+              "provenance": prov, "summary": summary, "claim_statuses": STATUSES,
+              "claim_verdicts": VERDICTS, "claim_bases": list(BASES),
+              "verdict_class": verdict_class}
     write_text(dest / "index.html", env.get_template("index.html").render(
         page_title="Report", crashed=[r for r in runs if r.error], **common))
     for view in chapter_views:

@@ -30,6 +30,8 @@ from typing import Any
 
 import numpy as np
 
+from reports.claims import BASES
+
 REGISTRY: dict[str, list[StudySpec]] = {}
 
 ARTIFACT_STATUSES = (
@@ -79,7 +81,8 @@ def jsonable(x: Any) -> Any:
 class StudyOutput:
     """Everything one study regenerates.
 
-    ``values``: claim id -> {"regenerated", "corrected", "settings", "downstream", "note"}.
+    ``values``: claim id -> {"regenerated", "corrected", "settings", "downstream", "note",
+    "basis", "basis_note"}.
     ``tables``: {"id", "title", "columns", "rows", "notes"}; a cell is a label string, a
     number, or ``{"claim": id}`` (the renderer shows printed | regenerated | status for it), or
     ``{"value": x}`` for a regenerated number with no printed counterpart.
@@ -104,16 +107,28 @@ class StudyOutput:
         settings: dict | None = None,
         downstream: bool = False,
         note: str = "",
+        basis: str | None = None,
+        basis_note: str = "",
     ) -> None:
-        """Record the regenerated (and, where the printed formula is wrong, corrected) value."""
+        """Record the regenerated (and, where the printed formula is wrong, corrected) value.
+
+        ``basis`` (optional): what the study knows an agreement would mean, one of
+        :data:`reports.claims.BASES` (``input`` for an echo of the data the computation uses,
+        ``as-printed-formula``, ``fitted``, ``by-construction``); the claims file must declare
+        the same (the ledger checks it).  ``basis_note``: which parameter or input.
+        """
         if claim_id in self.values:
             raise ValueError(f"claim {claim_id} regenerated twice")
+        if basis is not None and basis not in BASES:
+            raise ValueError(f"claim {claim_id}: unknown basis {basis!r}")
         self.values[claim_id] = {
             "regenerated": jsonable(regenerated),
             "corrected": jsonable(corrected),
             "settings": jsonable(settings or {}),
             "downstream": bool(downstream),
             "note": note,
+            "basis": basis,
+            "basis_note": basis_note,
         }
 
     def table(self, table_id: str, title: str, columns: list[str], rows: list[list],

@@ -30,12 +30,16 @@ STUDIES = (ch2.tuning_rule_tables, ch2.imc_pid, ch2.stability_boundary_locus)
 
 @pytest.fixture(scope="module")
 def claims() -> dict[str, dict]:
+    """The raw claims with the tolerance the loader gives them (the policy's, from the quantity
+    and the printed digits: docs/tolerance-policy.md)."""
+    from reports import claims as claims_mod  # the shared validator (another module)
+
     data = tomllib.loads(CLAIMS.read_text(encoding="utf-8"))
-    defaults = data.get("defaults", {})
+    loaded = {c.id: c for c in claims_mod.load_file(CLAIMS)}
     out = {}
     for c in data["claim"]:
         assert c["id"] not in out, f"duplicate claim {c['id']}"
-        out[c["id"]] = {"tolerance": defaults.get("tolerance"), **c}
+        out[c["id"]] = {**c, "tolerance": loaded[c["id"]].tolerance}
     return out
 
 
@@ -60,6 +64,8 @@ def _number(x):
 
 
 def reproduces(printed, regenerated, tol: dict) -> bool:
+    if isinstance(printed, str) and printed not in ("inf", "-inf"):
+        return regenerated == printed  # a derivation check: "true" / "false"
     p, r = _number(printed), _number(regenerated)
     if math.isinf(p) or math.isinf(r):
         return p == r
@@ -103,10 +109,40 @@ def test_erratum_claims_are_flagged(claims, values):
                 "T2.5/PID/Kp/Kc-power"):
         assert not reproduces(claims[cid]["printed"], values[cid]["regenerated"],
                               claims[cid]["tolerance"]), cid
-    for cid, corrected in (("Eq2.20/Ki", 1.0), ("Eq2.31/Ki", 1.0)):
-        assert values[cid]["corrected"] == pytest.approx(corrected, rel=1e-12)
-        assert values[cid]["regenerated"] == pytest.approx(claims[cid]["printed"], rel=1e-12)
-    assert values["Eq2.30/Kp"]["corrected"] is None
+    # derivation checks: the printed formula against the derived one, symbolically
+    assert values["Eq2.20/Ki"]["regenerated"] == "false"
+    assert values["Eq2.20/Ki"]["corrected"] == "b2/(-a0 + a1*lambda)"
+    assert values["Eq2.31/Ki"]["regenerated"] == "false"
+    assert "K_d" in values["Eq2.31/Ki"]["corrected"]
+    assert "printed minus derived Ki = -K_d*omega**2" in values["Eq2.31/Ki"]["note"]
+    for cid in ("Eq2.20/Kp", "Eq2.20/Kd", "Eq2.30/Kp"):
+        assert values[cid]["regenerated"] == "true" and values[cid]["corrected"] is None, cid
+    for cid in ("Eq2.20/Kp", "Eq2.20/Ki", "Eq2.20/Kd", "Eq2.30/Kp", "Eq2.31/Ki"):
+        assert claims[cid]["printed"] == "true" and "settings" not in claims[cid], cid
+
+
+def test_derivation_checks_follow_the_derivation():
+    """The verdict is the symbolic comparison: a printed formula that equals the derived one up
+    to rearrangement is 'true', one that differs on some plant is 'false' (not a test point)."""
+    import sympy as sp
+
+    from derive import imc as dimc
+    from derive import sbl as dsbl
+
+    d = dimc.derive()
+    assert sp.simplify(d.discrepancy["Ki"] - (dimc.b1 - dimc.b2) / (dimc.a1 * dimc.lam
+                                                                     - dimc.a0)) == 0
+    # (2.31) holds at Kd = 0 on the general plant, not at Kd != 0
+    num, den = ch2.general_plant()
+    pr, der = dsbl.printed_boundary(num, den), dsbl.boundary_functions(num, den)
+    assert sp.cancel(pr["Ki"] - der["Ki"].subs(dsbl.Kd, 0)) == 0
+    assert sp.cancel(pr["Kp"] - der["Kp"]) == 0
+    pqr = ch2.boundary_in_pqr()
+    P, Q, R, S, T, U, X, Y = sp.symbols("P Q R S T U X Y")
+    # the printed (2.30)-(2.31) are the Kd = 0 case of the corrected ones
+    assert sp.cancel(pqr["Kp"].subs(dsbl.Kd, 0) - (X * T - Y * Q) / (P * T - Q * S)) == 0
+    assert sp.cancel(pqr["Ki"].subs(dsbl.Kd, 0) - (Y * P - X * S) / (P * T - Q * S)) == 0
+    assert ch2.verdict(True) == "true" and ch2.verdict(False) == "false"
 
 
 def test_constants_come_from_the_cited_rules(values):

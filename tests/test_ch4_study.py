@@ -40,6 +40,25 @@ def test_plant_4_15_roots():
     assert ch4.EX1_NUM == [1.0, 500.0]
 
 
+def test_plant_echo_reads_the_simulated_plant():
+    """The (4.15)/(4.37) echo claims come from the coefficient lists the study simulates: a typo
+    in the simulated copy changes the echoed value (and so fails the claim), it cannot pass."""
+    d = ch4.plant_data()
+    assert d["E4.15/zero"] == 500.0 and d["E4.37/a3"] == 2.424e-8
+    assert d["E4.15/pole"] == pytest.approx(0.0325, rel=1e-12)
+    assert d["E4.15/a1"] == pytest.approx(2.57, rel=1e-12)
+    assert d["E4.15/a0"] == pytest.approx(6.667, rel=1e-12)
+    typo = np.polymul(np.polymul([1.0, 0.0], [1.0, 0.0352]), [1.0, 2.57, 6.667]).tolist()
+    assert ch4.plant_data(ex1=(ch4.EX1_NUM, typo))["E4.15/pole"] == pytest.approx(0.0352)
+    bad = ch4.plant_data(ex2=([0.042], [2.424e-8, 1.755e-4, 0.0017, 0.0]))
+    assert bad["E4.37/a1"] == 0.0017
+    claims = {c.id: c for c in load_file(CLAIMS)}
+    for cid in d:
+        assert claims[cid].basis == "input" and claims[cid].quantity == "exact", cid
+    with pytest.raises(ValueError, match="one zero"):
+        ch4.plant_data(ex1=([1.0, 500.0], [1.0, 1.0, 1.0]))
+
+
 def test_sbl_points_are_stabilising():
     kp, ki = ch4.sbl_point(ch4.EX2_NUM, ch4.EX2_DEN, 0.0, 0.5)
     assert sbl.is_stabilising(ch4.EX2_NUM, ch4.EX2_DEN, kp, ki, 0.0)

@@ -142,6 +142,11 @@ def test_claim_ids_and_statuses(output):
     status = {c.id: assess(c, output["values"][c.id])["status"] for c in claims}
     assert "differs-undiagnosed" not in status.values()
     assert status["S5.5.4/a2"] == "reproduced"
-    assert status["Eq5.178/Kd1"] == "reproduced"
+    # Kd1 = 2.254 is an input of the solve that returns it: it agrees by construction, which
+    # the ledger records as its basis (it does not count as reproduced by computation)
+    kd1 = {c.id: c for c in claims}["Eq5.178/Kd1"]
+    assert kd1.basis == "by-construction" and "design input" in kd1.basis_note
+    assert output["values"]["Eq5.178/Kd1"]["basis"] == "by-construction"
+    assert output["values"]["Eq5.178/Kd1"]["regenerated"] == pytest.approx(2.254, rel=1e-12)
     assert status["Eq5.179/Kp1"] == "differs-diagnosed"  # 44.3 vs the rule's 43.30
     assert status["S5.5.4/lam5"] == "differs-diagnosed"

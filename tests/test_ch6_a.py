@@ -127,17 +127,35 @@ def test_models_equation_verdicts(models_out):
 
 
 def test_qrawcp_gains(qrawcp_out):
+    """The printed gains come back from the nominal design with the Q inferred from them: an
+    agreement by fitting (basis fitted, the fitted parameter named), not a reproduction."""
     v = qrawcp_out.values
     for name, p in zip(("Kp", "Ki", "Kd"), (6.5208, 8.7649, 3.1385), strict=True):
-        assert v[f"S6.4.1.1/gains/{name}"]["regenerated"] == pytest.approx(p, rel=1e-4)
+        rec = v[f"S6.4.1.1/gains/{name}"]
+        assert rec["regenerated"] == pytest.approx(p, rel=1e-4)
+        assert rec["basis"] == "fitted" and "Q = diag(100, 100, 1000)" in rec["basis_note"]
         # the worst-case G3 design (what 6.4.1.2 says) does not give them
         assert abs(v[f"S6.4.1.2/case1/gains/{name}"]["regenerated"] / p - 1.0) > 0.5
+        assert v[f"S6.4.1.2/case1/gains/{name}"]["basis"] == "fitted"
+        assert v[f"S6.4.1.2/case2/gains/{name}"]["basis"] is None  # reheat: Q not fitted to it
+
+
+def test_two_area_echoes_come_from_the_simulated_system(qrawcp_out):
+    from reports.studies import ch6_qrawcp as q
+    v = qrawcp_out.values
+    p = q.two_area_plant()
+    assert v["S6.4.1.1/case3/T12"]["regenerated"] == p.ties[0][2] == q.TIE_COEFFICIENT
+    assert v["S6.4.1.1/case3/B"]["regenerated"] == p.areas[0].B == 0.425
+    assert v["S6.4.1.1/case3/load"]["regenerated"] == q.TWO_AREA_LOADS[0]
+    assert all(v[f"S6.4.1.1/case3/{k}"]["basis"] == "input" for k in ("T12", "B", "load"))
 
 
 def test_qrawcp_fitted_cells_are_downstream_and_others_not(qrawcp_out):
     v = qrawcp_out.values
     assert v["T6.4/1a/tan/nominal/ISE"]["downstream"]
+    assert v["T6.4/1a/tan/nominal/ISE"]["basis"] == "fitted"
     assert not v["T6.4/1a/tan/upper/ISE"]["downstream"]
+    assert v["T6.4/1a/tan/upper/ISE"]["basis"] is None
     assert not v["T6.4/1a/proposed/nominal/ISE"]["downstream"]
     # the proposed controller's -50 % IAE regenerates (printed 12.73e-4)
     assert v["T6.4/1a/proposed/lower/IAE"]["regenerated"] == pytest.approx(12.73e-4, rel=1e-2)

@@ -26,11 +26,13 @@ tolerance = {rel = 1e-3}
 id = "k/good"
 artifact = "Table 7.1"
 printed = 0.5
+group = "k/good"  # two computations: without it k/good would be "reproduced (group differs)"
 
 [[claim]]
 id = "k/bad"
 artifact = "Table 7.1"
 printed = 1.0
+group = "k/bad"
 """
 
 CAT = catalogue.parse("kind\tid\tchapter\tclass\tcaption\nTable\t7.1\t7\tcomputed\tIndices\n",

@@ -14,19 +14,22 @@ from reports.claims import Claim, ClaimsError
 from reports.ledger import (
     DOWNSTREAM_DIAGNOSIS,
     STATUSES,
+    VERDICTS,
     artifact_entries,
     assess,
     claim_entries,
     document,
     dumps,
+    group_status,
     summary,
+    verdict,
     within,
 )
 from reports.study import StudyOutput
 
 
 def claim(printed=1.0, *, rel=None, abs_=None, scale=1.0, kind="computed", diagnosis="",
-          cid="c", settings=None):
+          cid="c", settings=None, basis="computed", quantity=None, group="", basis_note=""):
     tol = {}
     if rel is not None:
         tol["rel"] = rel
@@ -34,7 +37,8 @@ def claim(printed=1.0, *, rel=None, abs_=None, scale=1.0, kind="computed", diagn
         tol["abs"] = abs_
     return Claim(id=cid, artifact="Table 7.1", printed=printed, tolerance=tol or {"rel": 1e-3},
                  scale=scale, kind=kind, diagnosis=diagnosis, settings=settings or {},
-                 chapter="ch7", source="ch7.toml")
+                 chapter="ch7", source="ch7.toml", basis=basis, quantity=quantity, group=group,
+                 basis_note=basis_note)
 
 
 def value(regenerated, **kw):
@@ -212,7 +216,178 @@ def test_dumps_is_canonical_and_rejects_nan():
     assert "0.30000000000000004" in text  # repr precision
     assert list(json.loads(text)) == ["artifacts", "claims", "provenance", "schema"]
     assert set(json.loads(text)["claims"][0]) >= {"id", "artifact", "printed", "regenerated",
-                                                  "corrected", "status", "diagnosis",
-                                                  "settings"}
+                                                  "corrected", "status", "basis", "diagnosis",
+                                                  "settings", "group", "group_status"}
     with pytest.raises(ValueError):
         dumps({"x": math.nan})
+
+
+# --- basis, verdicts, groups (issue 11) ----------------------------------------------------------
+
+def _values(**recs):
+    return {cid: ("ch7/x", rec) for cid, rec in recs.items()}
+
+
+def test_every_entry_records_its_basis_and_the_status_keeps_its_meaning():
+    for basis in ("computed", "as-printed-formula", "fitted", "by-construction", "input"):
+        note = "Q chosen" if basis in ("fitted", "by-construction") else ""
+        e = assess(claim(2.0, basis=basis, basis_note=note), value(2.0))
+        assert e["status"] == "reproduced" and e["basis"] == basis and e["basis_note"] == note
+
+
+def test_only_computed_agreement_counts_as_reproduced():
+    claims = [claim(1.0, cid="a/1"), claim(1.0, cid="b/1", basis="input"),
+              claim(1.0, cid="c/1", basis="fitted", basis_note="Q"),
+              claim(1.0, cid="d/1", basis="by-construction", basis_note="Kd1"),
+              claim(1.0, cid="e/1", basis="as-printed-formula"),
+              claim(1.0, cid="f/1", basis="as-printed-formula", diagnosis="wrong formula")]
+    entries = claim_entries(claims, _values(**{
+        "a/1": value(1.0), "b/1": value(1.0), "c/1": value(1.0), "d/1": value(1.0),
+        "e/1": value(1.0, downstream=True, note="thesis arithmetic"), "f/1": value(3.0)}))
+    assert [verdict(e) for e in entries] == [
+        "reproduced", "reproduced (input echo)", "reproduced (fitted)",
+        "reproduced (by construction)", "reproduced-downstream (as-printed formula)",
+        "differs-diagnosed"]
+    s = summary(document(entries, [], {}))
+    assert s["claims"] == {"differs-diagnosed": 1, "reproduced": 4, "reproduced-downstream": 1}
+    assert s["reproduced_by_computation"] == 1
+    assert list(s["verdicts"]) == [v for v in VERDICTS if v in s["verdicts"]]  # display order
+    assert s["verdicts"]["reproduced (fitted)"] == 1
+    assert s["bases"] == {"computed": {"reproduced": 1}, "as-printed-formula": {
+        "reproduced-downstream": 1, "differs-diagnosed": 1}, "fitted": {"reproduced": 1},
+        "by-construction": {"reproduced": 1}, "input": {"reproduced": 1}}
+
+
+def test_study_declared_basis_must_agree_with_the_claims_file():
+    with pytest.raises(ClaimsError, match="basis 'computed' in the claims file, but study "
+                                          "ch7/x declares 'input'"):
+        claim_entries([claim(1.0)], _values(c=value(1.0, basis="input")))
+    # a study that declares bases answers for all its values: undeclared ones are computed
+    claims = [claim(1.0, cid="a", basis="input"), claim(1.0, cid="b", basis="fitted",
+                                                         basis_note="Q")]
+    with pytest.raises(ClaimsError, match="claim 'b': basis 'fitted'.*declares 'computed'"):
+        claim_entries(claims, _values(a=value(1.0, basis="input"), b=value(1.0)))
+    # a study that declares nothing leaves the basis to the claims file
+    e = claim_entries(claims, _values(a=value(1.0), b=value(1.0)))
+    assert [x["basis"] for x in e] == ["input", "fitted"]
+    with pytest.raises(ValueError, match="unknown basis"):
+        value(1.0, basis="echo")
+
+
+def test_group_verdict_catches_a_coincidence():
+    """T4.2/ex2/ZN/ref: IAE within 1 % while its sibling indices are 16-53 % off."""
+    ids = ("T/ZN/ref/ISE", "T/ZN/ref/IAE", "T/ZN/ref/ITSE")
+    claims = [claim(1.0, cid=i, rel=0.01, quantity="index", diagnosis="unstated setup")
+              for i in ids] + [claim(1.0, cid="T/LQR/ref/ISE", rel=0.01, quantity="index")]
+    entries = claim_entries(claims, _values(**{
+        ids[0]: value(1.3), ids[1]: value(1.009), ids[2]: value(0.5),
+        "T/LQR/ref/ISE": value(1.0)}))
+    by = {e["id"]: e for e in entries}
+    assert by[ids[1]]["status"] == "reproduced" and by[ids[1]]["group"] == "T/ZN/ref"
+    assert by[ids[1]]["group_status"] == "differs-diagnosed"
+    assert verdict(by[ids[1]]) == "reproduced (group differs)"
+    assert verdict(by["T/LQR/ref/ISE"]) == "reproduced"
+    s = summary(document(entries, [], {}))
+    assert s["group_differs"] == [ids[1]] and s["reproduced_by_computation"] == 1
+
+
+def test_groups_default_by_quantity_and_can_be_declared():
+    # values held to their printed digits are their own group (a typo in one printed gain does
+    # not make its sibling a coincidence); a declared group joins claims of one computation
+    claims = [claim(1.0, cid="D/Kp", quantity="rounded"), claim(1.0, cid="D/Ki", quantity="rounded",
+                                                              diagnosis="typo"),
+              claim(1.0, cid="E/Kp", quantity="rounded", group="E"),
+              claim(1.0, cid="E/Ki", quantity="rounded", group="E", diagnosis="off"),
+              claim(1.0, cid="H/x", kind="hardware", diagnosis="rig", group="E")]
+    entries = claim_entries(claims, _values(**{"D/Kp": value(1.0), "D/Ki": value(2.0),
+                                               "E/Kp": value(1.0), "E/Ki": value(2.0)}))
+    by = {e["id"]: e for e in entries}
+    assert by["D/Kp"]["group"] == "D/Kp" and verdict(by["D/Kp"]) == "reproduced"
+    assert verdict(by["E/Kp"]) == "reproduced (group differs)"
+    assert by["H/x"]["group_status"] == "differs-diagnosed"  # not a member that counts
+
+
+@pytest.mark.parametrize("statuses, want", [
+    ([], "not-reproducible"),
+    (["reproduced", "reproduced"], "reproduced"),
+    (["reproduced", "reproduced-downstream"], "reproduced-downstream"),
+    (["reproduced", "not-reproducible"], "not-reproducible"),
+    (["reproduced", "differs-diagnosed", "not-reproducible"], "differs-diagnosed"),
+    (["differs-diagnosed", "differs-undiagnosed"], "differs-undiagnosed"),
+])
+def test_group_status(statuses, want):
+    assert group_status(statuses) == want
+
+
+def test_summary_of_an_old_ledger_without_basis():
+    """ledger.json files written before the basis field: every claim counts as computed."""
+    doc = {"claims": [{"id": "a", "status": "reproduced"}, {"id": "b", "status": "reproduced"}],
+           "artifacts": []}
+    s = summary(doc)
+    assert s["reproduced_by_computation"] == 2 and s["bases"] == {"computed": {"reproduced": 2}}
+
+
+def test_ledger_and_build_commands_report_computed_apart(tmp_path):
+    """``pidkit ledger`` (text, --json, --basis) and the ``pidkit build`` summary: reproduced by
+    computation apart from the other bases and from reproduced claims whose group differs."""
+    import argparse
+
+    from reports.commands import build as build_cmd
+    from reports.commands import ledger as ledger_cmd
+
+    claims = [claim(1.0, cid="a/1"), claim(1.0, cid="b/1", basis="input"),
+              claim(1.0, cid="g/ISE", quantity="index", rel=0.01),
+              claim(1.0, cid="g/IAE", quantity="index", rel=0.01, diagnosis="setup")]
+    entries = claim_entries(claims, _values(**{"a/1": value(1.0), "b/1": value(1.0),
+                                               "g/ISE": value(1.0), "g/IAE": value(2.0)}))
+    doc = document(entries, [], {"chapters": ["ch7"], "partial": False})
+    (tmp_path / "report").mkdir()
+    (tmp_path / "report" / "ledger.json").write_text(dumps(doc), encoding="utf-8")
+
+    def args(**kw):
+        return argparse.Namespace(**({"status": None, "basis": None, "out": str(tmp_path)} | kw))
+
+    r = ledger_cmd.run(args())
+    assert r["counts"] == {"differs-diagnosed": 1, "reproduced": 3}
+    assert r["reproduced_by_computation"] == 1 and r["group_differs"] == ["g/ISE"]
+    assert r["verdicts"] == {"reproduced": 1, "reproduced (group differs)": 1,
+                             "reproduced (input echo)": 1, "differs-diagnosed": 1}
+    assert r["bases"] == {"computed": {"reproduced": 2, "differs-diagnosed": 1},
+                          "input": {"reproduced": 1}}
+    text = ledger_cmd.format_text(r)
+    rows = {line.split()[0]: line for line in text.splitlines()[1:5]}
+    assert rows["b/1"].endswith("reproduced (input echo)")
+    assert rows["g/ISE"].endswith("reproduced (group differs)")
+    assert "reproduced by computation: 1" in text
+    only = ledger_cmd.run(args(basis=["input"]))
+    assert [c["id"] for c in only["claims"]] == ["b/1"] and only["counts"] == r["counts"]
+    both = ledger_cmd.run(args(status=["reproduced"], basis=["computed"]))
+    assert [c["id"] for c in both["claims"]] == ["a/1", "g/ISE"]
+
+    s = summary(doc)
+    out = build_cmd.format_text({"report": "R", "chapters": ["ch7"], "partial": False, **s,
+                                 "crashed": [], "studies": 1, "cache_hits": 0,
+                                 "cache_misses": 1, "wall_time": 0.1})
+    assert ("claims (4): differs-diagnosed 1, reproduced 1, reproduced (group differs) 1, "
+            "reproduced (input echo) 1") in out
+    assert "reproduced by computation 1; claims by basis: computed 3, input 1" in out
+    assert "reproduced while their group differs (1): g/ISE" in out
+
+
+def test_a_declaring_study_agrees_with_the_claims_file():
+    """The project's own declarations: ch5/qrawcp declares by-construction (Kd1), inputs and the
+    as-printed (5.174)-(5.178); the claims file must say the same of every one of its values."""
+    import copy
+
+    from reports.claims import CLAIMS_DIR, load_file
+    from reports.studies import ch5_qrawcp
+
+    f = ch5_qrawcp.qrawcp_cips
+    out = f(copy.deepcopy(f.spec.settings))
+    claims = [c for c in load_file(CLAIMS_DIR / "ch5.toml") if c.id in out.values]
+    assert len(claims) == len(out.values)
+    entries = claim_entries(claims, {cid: (f.spec.key, rec) for cid, rec in out.values.items()})
+    by = {e["id"]: e for e in entries}
+    assert by["Eq5.178/Kd1"]["basis"] == "by-construction"
+    assert verdict(by["Eq5.178/Kd1"]) == "reproduced (by construction)"
+    assert by["Eq5.178/Kp1"]["basis"] == "as-printed-formula"

@@ -4,12 +4,19 @@ Prints a progress bar on stderr (when it is a terminal) and, at the end, the cla
 statuses, the missing claims and artifacts, crashed studies, the wall time and the cache hits.
 Exit status 0 even when claims differ (that is what the ledger records), 1 when a study crashed
 (the report is still written, with that study's claims missing), 2 on bad input (unknown chapter,
-invalid claims file, a study value without a claim).
+invalid claims file, a study value without a claim) and when the report cannot be written
+(``--out ''``, ``--out`` naming a file, a read-only or full output folder: one line, ``cannot
+write the report to DIR: permission denied``; the previous report is kept).  Generated code goes
+to ``DIR/gen`` (unless ``$PIDKIT_GEN_DIR`` is set), the cache to ``DIR/cache``; an unusable
+cache entry is recomputed with one ``pidkit: warning:`` line on stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+
+#: Studies record divergence and overflow as data; the runner's floating-point guard is off.
+NUMERIC_GUARD = False
 
 
 def _jobs(text: str) -> int:
@@ -36,7 +43,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="recompute every study (fresh results are still written to the cache)")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="build folder (default: $PIDKIT_BUILD_DIR or build/ beside "
-                   "pyproject.toml); the report goes to DIR/report, the cache to DIR/cache")
+                   "pyproject.toml); the report goes to DIR/report, the cache to DIR/cache, "
+                   "generated code to DIR/gen (unless $PIDKIT_GEN_DIR is set)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=run)
     return p
@@ -58,6 +66,15 @@ def _counts(counts: dict) -> str:
     return ", ".join(f"{k} {v}" for k, v in counts.items()) or "none"
 
 
+def _bases(result: dict) -> list[str]:
+    """Reproduced by computation apart from the other bases (reports.ledger.summary)."""
+    if "bases" not in result:
+        return []
+    bases = ", ".join(f"{b} {sum(n.values())}" for b, n in result["bases"].items())
+    return [f"  reproduced by computation {result['reproduced_by_computation']}; claims by "
+            f"basis: {bases or 'none'}"]
+
+
 def _listing(title: str, items: list[str], limit: int = 12) -> list[str]:
     if not items:
         return []
@@ -70,9 +87,12 @@ def format_text(result: dict) -> str:
         f"report: {result['report']}/index.html"
         + (f"  (partial: {', '.join(result['chapters'])})" if result["partial"]
            else f"  ({', '.join(result['chapters'])})"),
-        f"claims ({result['n_claims']}): {_counts(result['claims'])}",
+        f"claims ({result['n_claims']}): "
+        f"{_counts(dict(sorted(result.get('verdicts', result['claims']).items())))}",
+        *_bases(result),
         f"artifacts ({result['n_artifacts']}): {_counts(result['artifacts'])}",
     ]
+    lines += _listing("reproduced while their group differs", result.get("group_differs", []))
     lines += _listing("missing claims", result["missing_claims"])
     lines += _listing("missing artifacts", result["missing_artifacts"])
     lines += _listing("undiagnosed differences", result["undiagnosed"])

@@ -79,7 +79,7 @@ def designs(s: dict) -> dict:
     g = lqg(A, B, C, Q, R, W, V)
     mult = s["lam_rule"]["value"]
     out = {"A": A, "B": B, "C": C, "K": np.asarray(K), "lqr_poles": np.asarray(rpoles),
-           "lqg": g}
+           "lqg": g, "Q": Q, "R": R}
     for name, poles in (("lqrpid", np.asarray(rpoles)), ("lqgpid", g.compensator_poles)):
         slow = min(np.real(poles), key=abs)
         out[name] = nrips.simo_qrawcp(poles, mult * slow)
@@ -150,7 +150,7 @@ def _model_claims(out: StudyOutput, s: dict) -> list[dict]:
         cid = f"Eq{r['equation']}/{r['entry']}"
         corrected = None if r["equal"] else r["value_derived"]
         out.value(cid, r["value_reading"], corrected=corrected, settings=st,
-                  note=r["note"])
+                  note=r["note"], basis="computed" if r["equal"] else "as-printed-formula")
     return rows
 
 
@@ -164,8 +164,12 @@ def rips(s: dict) -> StudyOutput:
     for name, sym, desc, text, unit in drips.TABLE_B_1_ROWS:
         if name in ("Jr", "Jp"):
             table_rows.append([sym, desc, f"{text} = {tb[name]:.6g}", unit])
-        else:
-            out.value(f"TB.1/{name}", float(text), settings=pick(s, "model"))
+        else:  # echoed from the parameters the model uses; the others are rendered as printed
+            used = name in tb
+            out.value(f"TB.1/{name}", float(tb[name]) if used else float(text),
+                      settings=pick(s, "model"), basis="input",
+                      note="the value the model uses (numeric.rips.table_b_1)" if used else
+                           "not used by the model (rendered as printed)")
             table_rows.append([sym, desc, {"claim": f"TB.1/{name}"}, unit])
     out.table("Table B.1", "Quanser Qube servo2 setup parameters",
               ["Symbol", "Description", "Value", "Units"], table_rows,
@@ -192,10 +196,10 @@ def rips(s: dict) -> StudyOutput:
     # ---- designs ---------------------------------------------------------------------
     d = designs(s)
     wst = pick(s, "weights")
-    Qd = np.diag(np.eye(4))
+    Qd = np.diag(d["Q"])  # the weights the LQR/LQG designs use
     for i in range(4):
-        out.value(f"S3.6/rips/lqr/Q{i + 1}{i + 1}", float(Qd[i]), settings=wst)
-    out.value("S3.6/rips/lqr/R", float(s["weights"]["value"]["R"]), settings=wst)
+        out.value(f"S3.6/rips/lqr/Q{i + 1}{i + 1}", float(Qd[i]), settings=wst, basis="input")
+    out.value("S3.6/rips/lqr/R", float(d["R"][0, 0]), settings=wst, basis="input")
     g = d["lqg"]
     design_rows = [
         ["LQR gain K (Q = I4, R = 1)", str(np.round(d["K"].ravel(), 4).tolist())],

@@ -377,7 +377,8 @@ def solar_tracker(settings: dict) -> StudyOutput:
 
     # ---- Table 3.2 and (3.109): the inputs --------------------------------------------------
     for k in TABLE_3_2:
-        out.value(f"T3.2/{k}", PARAMS[k], note="input data (the value the model uses)")
+        out.value(f"T3.2/{k}", PARAMS[k], note="input data (the value the model uses)",
+                  basis="input")
     out.table(
         "Table 3.2", "Parameters of sun tracker system", ["Parameter", "Value", "Unit"],
         [[desc, {"claim": f"T3.2/{k}"}, unit] for k, (desc, _, unit) in TABLE_3_2.items()],
@@ -401,24 +402,26 @@ def solar_tracker(settings: dict) -> StudyOutput:
     for i in range(3):
         out.value(f"S3.4/lambda{i + 1}", dc["lqr_poles"][i], settings=ds)
     ls = pick(S, "lqr_realisation", "lambda4")
+    ap = "as-printed-formula"  # regenerated = the printed (3.95) chain, corrected beside it
     out.value("S3.4/lambda4", dc["lam4"], corrected=dc["lam4_corrected"], settings=ls,
-              note="as printed: -(c2 + b2/b1); corrected (exact s^3 match): c2 - b2/b1 = k3 > 0")
+              note="as printed: -(c2 + b2/b1); corrected (exact s^3 match): c2 - b2/b1 = k3 > 0",
+              basis=ap)
     out.value("S3.4/lambda4_delta", dc["lam4_delta"], corrected=dc["lam4_delta_corrected"],
-              settings=ls, note=f"lambda4 + delta, delta = {DELTA:g}")
+              settings=ls, note=f"lambda4 + delta, delta = {DELTA:g}", basis=ap)
     for i in range(4):
         out.value(f"S3.4/p{i + 1}", dc["p"][i], corrected=dc["p_corrected"][i], settings=ls,
                   note=("p1 is not matched: residual p1 - b2/b1 = "
-                        f"{_fmt(dc['residual_s3'])}") if i == 0 else "")
+                        f"{_fmt(dc['residual_s3'])}") if i == 0 else "", basis=ap)
     for name, g, gc in zip(("Kp", "Ki", "Kd"), dc["gains"], dc["gains_corrected"], strict=True):
-        out.value(f"S3.4/{name}", g, corrected=gc, settings=ls,
+        out.value(f"S3.4/{name}", g, corrected=gc, settings=ls, basis=ap,
                   note="corrected: the loop with the correct-sign lambda4 + delta is unstable")
 
     # ---- Table 3.3 -----------------------------------------------------------------------------
     for name, g in zip(("Kp", "Ki", "Kd"), dc["gains"], strict=True):
-        out.value(f"T3.3/QRAWCP/{name}", g, settings=ls)
+        out.value(f"T3.3/QRAWCP/{name}", g, settings=ls, basis=ap)  # the S3.4 gains
     for m in QUOTED_GAINS:
         for name in ("Kp", "Ki", "Kd"):
-            out.value(f"T3.3/{m}/{name}", None,
+            out.value(f"T3.3/{m}/{name}", None, basis="input",
                       note="quoted from [35]; used as an input of the simulations")
     out.table(
         "Table 3.3", "PID controller parameters", ["Method", "K_p", "K_i", "K_d"],

@@ -55,11 +55,30 @@ EX1_DEN = np.polymul(np.polymul([1.0, 0.0], [1.0, 0.0325]), [1.0, 2.57, 6.667]).
 EX2_NUM = [0.042]
 EX2_DEN = [2.424e-8, 1.755e-4, 0.001764, 0.0]
 
-#: printed plant data (claim id -> value used).
-PLANT_DATA = {
-    "E4.15/zero": 500.0, "E4.15/pole": 0.0325, "E4.15/a1": 2.57, "E4.15/a0": 6.667,
-    "E4.37/b0": 0.042, "E4.37/a3": 2.424e-8, "E4.37/a2": 1.755e-4, "E4.37/a1": 0.001764,
-}
+def plant_data(ex1=(EX1_NUM, EX1_DEN), ex2=(EX2_NUM, EX2_DEN)) -> dict:
+    """The printed plant data (4.15), (4.37) read back from the coefficient lists the designs and
+    simulations use (claim id -> value): the echo checks what is simulated, not a second copy.
+
+    (4.15): the zero from the numerator ``s + z``; the pole ``p`` and the quadratic
+    ``s^2 + a1 s + a0`` from the roots of ``s (s + p)(s^2 + a1 s + a0)``.  (4.37): the
+    coefficients as they stand.
+    """
+    num1, den1 = (np.asarray(x, dtype=float) for x in ex1)
+    zero = num1[1] / num1[0]
+    roots = np.roots(den1)
+    real = [r.real for r in roots if abs(r.imag) < 1e-12 and abs(r) > 1e-12]
+    pair = [r for r in roots if abs(r.imag) >= 1e-12]
+    if len(real) != 1 or len(pair) != 2 or np.abs(roots).min() > 1e-12:
+        raise ValueError("(4.15) is s (s + p)(s^2 + a1 s + a0): one zero, one real, one pair")
+    quad = np.real(np.poly(pair)) * den1[0]
+    num2, den2 = ex2
+    return {
+        "E4.15/zero": float(zero), "E4.15/pole": float(-real[0]),
+        "E4.15/a1": float(quad[1]), "E4.15/a0": float(quad[2]),
+        "E4.37/b0": float(num2[0]), "E4.37/a3": float(den2[0]), "E4.37/a2": float(den2[1]),
+        "E4.37/a1": float(den2[2]),
+    }
+
 
 #: label of the extra (not printed) row / trace of the modified policy.
 MODIFIED_LABEL = "Modified policy (4.4), not printed"
@@ -147,7 +166,8 @@ def sbl_point(num, den, kd, scale):
 def _candidates(ex: str, key: tuple) -> dict:
     s = dict(key)
     if ex == "ex1":
-        d = qrawcp.design([500.0], EX1_DEN, q=s["ex1_lqr_q"], lam_rule=s["ex1_lqr_rule"])
+        static = [float(np.polyval(EX1_NUM, 0.0))]  # the all-pole part (setting ex1_lqr_plant)
+        d = qrawcp.design(static, EX1_DEN, q=s["ex1_lqr_q"], lam_rule=s["ex1_lqr_rule"])
         kp, ki = sbl_point(EX1_NUM, EX1_DEN, s["ex1_sbl_kd"], s["ex1_sbl_scale"])
         return {"LQR": (d.Kp, d.Ki, d.Kd), "SBL": (kp, ki, s["ex1_sbl_kd"]),
                 "_lam": d.lam}
@@ -297,8 +317,9 @@ def _fmt(x) -> str:
        settings=SETTINGS)
 def illustrative_examples(settings: dict) -> StudyOutput:
     out = StudyOutput()
-    for cid, v in PLANT_DATA.items():
-        out.value(cid, v, note="printed plant data, used as given")
+    for cid, v in plant_data().items():
+        out.value(cid, v, basis="input",
+                  note="printed plant data, read back from the plant the study simulates")
     baseline_rows = []
     sv = {k: v["value"] for k, v in settings.items()}
     for ex, spec in EX.items():

@@ -62,12 +62,17 @@ def cips_model(settings: dict) -> StudyOutput:
     g = float(settings["g"]["value"])
     ka = float(settings["ka"]["value"])
 
-    # ---- Table 5.1 ---------------------------------------------------------------------------
-    used = {k: float(PRINTED[key]) for k, (_d, key, _u) in TABLE_5_1.items()}
-    used["g"] = g
-    for k in TABLE_5_1:
+    # ---- Table 5.1: echoed from the parameters the models use (numeric.cips.table_5_1) -------
+    from numeric.cips import table_5_1
+
+    params = table_5_1(g=g, ka=ka)
+    used = {k: float(getattr(params, key)) if hasattr(params, key) else float(PRINTED[key])
+            for k, (_d, key, _u) in TABLE_5_1.items()}
+    for k, (_d, key, _u) in TABLE_5_1.items():
         out.value(f"T5.1/{k}", used[k], settings=pick(settings, "g") if k == "g" else None,
-                  note="input data (the value the models use)")
+                  basis="input",
+                  note="input data (the value the models use)" if hasattr(params, key) else
+                       "not used by the models (rendered as printed)")
     out.table(
         "Table 5.1", "Parameters of the CIPS", ["Symbol", "Parameter", "Value", "Unit"],
         [[k, desc, {"claim": f"T5.1/{k}"}, unit] for k, (desc, _v, unit) in TABLE_5_1.items()],

@@ -239,6 +239,11 @@ def _panels(sims: dict, sc: str, T: float, letters: str) -> list[dict]:
 # --- the study --------------------------------------------------------------------------------
 
 
+#: Eq5.178/Kd1 agrees by construction: 2.254 is an input of the solve that returns it.
+KD1_BASIS = ("Kd1 = 2.254 is a design input of the 5 x 5 solve (5.5.4.1: 'assumed the same as "
+             "computed by LQR-PID in [1]'); the solve returns it")
+
+
 @study("ch5", "qrawcp", title="5.5.4 QRAWCP-PID for the CIPS", settings=SETTINGS)
 def qrawcp_cips(s: dict) -> StudyOutput:
     out = StudyOutput()
@@ -255,25 +260,30 @@ def qrawcp_cips(s: dict) -> StudyOutput:
     co = corrected_design(c, p)
     st_d = st_m | {k: s[k] for k in ("weights", "lqr_realisation", "k1_reading")}
     out.value("S5.5.4/lam5", pr["lam5"], corrected=co["lam5"], settings=st_d,
+              basis="as-printed-formula",
               note=f"p1 = {p[1]:.4f}; the printed -46.1606 would need p1 = "
                    f"{-46.1606 - KD[0] * c['b1'] + KD[1] * c['b2']:.4f}")
     for k, name in enumerate(GAIN_NAMES):
         if name == "Kd2":
-            out.value("Eq5.178/Kd2", None, note="design input: 'assumed the same as in [1]'")
+            out.value("Eq5.178/Kd2", None, note="design input: 'assumed the same as in [1]'",
+                      basis="input")
             continue
-        if name == "Kd1":  # returned by the 5 x 5 solve with Kd2 fixed: a check, not an input
-            out.value("Eq5.178/Kd1", co["gains"][2], settings=st_d,
+        if name == "Kd1":  # the design input 2.254 of the solve: it returns what it was given
+            out.value("Eq5.178/Kd1", co["gains"][2], settings=st_d, basis="by-construction",
+                      basis_note=KD1_BASIS,
                       note="returned by solve_simo's 5 x 5 solve with Kd2 = 10 and the pole from "
                            "the s^4 coefficient")
             continue
-        out.value(f"Eq5.178/{name}", pr["gains"][k], corrected=co["gains"][k], settings=st_d)
+        out.value(f"Eq5.178/{name}", pr["gains"][k], corrected=co["gains"][k], settings=st_d,
+                  basis="as-printed-formula")
     typo = kp1_typo_check(c)
     out.value("Eq5.179/Kp1", typo["Kp1"], settings=st_m, downstream=True,
               note="the Kp1 in [43.3, 44.3] for which the cited gains put a real pole at 6x the "
                    "real part of the dominant pole; ratio at 43.3: "
                    f"{typo['ratio'][43.3]:.4f}, at 44.3: {typo['ratio'][44.3]:.4f}")
     for name in GAIN_NAMES[1:]:
-        out.value(f"Eq5.179/{name}", None, note="cited from [1]: its Q, R are not given")
+        out.value(f"Eq5.179/{name}", None, note="cited from [1]: its Q, R are not given",
+                  basis="input")
 
     printed_poles = np.roots(char_poly(c, PRINTED_PROPOSED))
     rows = [

@@ -54,8 +54,13 @@ CHAPTER = "ch5"
 
 # --- inputs stated by the thesis -----------------------------------------------------------
 
-#: Table 5.1 (g as printed is 9.8; ERRATA: 9.81 reproduces every printed coefficient).
-TABLE_5_1 = {"M": 2.4, "m": 0.23, "l": 0.4, "J": 0.099, "g": 9.81, "ka": 15.0}
+#: Table 5.1 as the models use it: numeric.cips.table_5_1 with its recorded g = 9.81 (printed
+#: 9.8; ERRATA: 9.81 reproduces every printed coefficient) and ka = 15 -- the one copy of the
+#: data (Table 5.5's nominal column echoes it).
+_PARAMS = cips.table_5_1(g=cips.PARAMETER_SETTINGS["g"]["value"],
+                         ka=cips.PARAMETER_SETTINGS["ka"]["value"])
+TABLE_5_1 = {"M": _PARAMS.Mc, "m": _PARAMS.m, "l": _PARAMS.l, "J": _PARAMS.J, "g": _PARAMS.g,
+             "ka": _PARAMS.ka}
 
 #: Table 5.5 rows: key -> (label, Table 5.1 key, unit).
 TABLE_5_5_ROWS = {"M": ("Cart mass (M)", "M", "kg"), "m": ("Pendulum mass (m)", "m", "kg"),
@@ -498,7 +503,8 @@ def perturbed_cips(s: dict) -> StudyOutput:
     rows = []
     for key, (label, _, unit) in TABLE_5_5_ROWS.items():
         for col in ("nominal", "delta", "min", "max"):
-            out.value(f"T5.5/{key}/{col}", t55[key][col], settings=st_p)
+            out.value(f"T5.5/{key}/{col}", t55[key][col], settings=st_p,
+                      basis="input" if col == "nominal" else None)
         rows.append([f"{label} [{unit}]"] + [{"claim": f"T5.5/{key}/{c}"} for c in
                                                ("nominal", "delta", "min", "max")])
     out.table("Table 5.5", "Perturb parameters of cart inverted pendulum system",
@@ -552,7 +558,7 @@ def perturbed_cips(s: dict) -> StudyOutput:
                  "the study checks it lies there: cart {c}, angle {a}").format(
         c=sbl["cart"]["in_common"], a=sbl["angle"]["in_common"])
     for name in GAIN_NAMES:
-        out.value(f"S5.5.1/gains/{name}", None, note=gain_note)
+        out.value(f"S5.5.1/gains/{name}", None, note=gain_note, basis="input")
 
     # Figure 5.22: nominal SBL (Section 5.5.2.2)
     nom = nominal_sbl()

@@ -170,8 +170,11 @@ def _claim_row(run: str, res: dict) -> str:
 def adaptive_lfc(settings: dict) -> StudyOutput:
     out = StudyOutput()
     used = pick(settings, *[k for k in SETTINGS if k != "case3"])
-    out.value("S6.4.2/w0", settings["w0"]["value"], note="initial weights w1 = w2 used")
-    out.value("S6.4.2/load", settings["load"]["value"], note="load step used (p.u. MW)")
+    # echoed from the settings the simulations read (s["w0"], s["load"] above)
+    out.value("S6.4.2/w0", settings["w0"]["value"], note="initial weights w1 = w2 used",
+              basis="input")
+    out.value("S6.4.2/load", settings["load"]["value"], note="load step used (p.u. MW) in the "
+              "single-area cases", basis="input")
     results = {c: run_case(c, settings) for c in CASES}
     rows, shares = [], []
     for case, res in results.items():

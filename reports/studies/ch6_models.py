@@ -74,8 +74,15 @@ def models_study(settings):
               ["Symbol", "Meaning", "Unit", "Case 1 value"], rows,
               notes="Values from 6.4.1.1 Case 1 ([208]); K_G = K_T = 1 are built into the models.")
     out.artifact("Table 6.1", "rendered-input", "nomenclature; values of 6.4.1.1 Case 1")
+    # echoed from the model: K_P, T_P, T_G, T_T, R from the parameters the simulations use;
+    # K_G, K_T (no parameter of the model) as the static gains of its governor and turbine
+    S = dlfc.symbols()
+    static = {"K_G": dlfc.governor(S).subs(S.s, 0), "K_T": dlfc.turbine(False, S).subs(S.s, 0)}
     for key in CASE1:
-        out.value(f"S6.4.1.1/case1/{key}", 1.0 if key in ("K_G", "K_T") else getattr(p, key))
+        v = float(static[key]) if key in static else getattr(p, key)
+        out.value(f"S6.4.1.1/case1/{key}", v, basis="input",
+                  note="static gain of the model's block 1/(1 + s T) (derive.models.lfc)"
+                  if key in static else "numeric.lfc.nominal('nonreheat')")
 
     # ---- model equations ------------------------------------------------------------------------
     eq = dlfc.compare_printed()

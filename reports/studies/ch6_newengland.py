@@ -291,7 +291,7 @@ def _inputs(out: StudyOutput, settings: dict) -> None:
             cid = f"T6.7/{name}/{k}"
             note = (f"Table C.1's P_G of bus {AREA_BUS[name]} (cross-check of Tables 6.7 and "
                     "C.1)") if k == "P_op" else "numeric.lfc.nominal('newengland')"
-            out.value(cid, v, note=note)
+            out.value(cid, v, note=note, basis="input")
             cells.append({"claim": cid})
         rows.append(cells)
     out.table("Table 6.7", "System parameters (the three regulating units)",
@@ -301,18 +301,22 @@ def _inputs(out: StudyOutput, settings: dict) -> None:
     # Case 4 data, as the study uses them
     R = {a.R for a in areas}
     used = pick(settings, "grc_rate", "gdb")
-    out.value("S6.4.1.3/case4/R", R.pop() if len(R) == 1 else None,
+    out.value("S6.4.1.3/case4/R", R.pop() if len(R) == 1 else None, basis="input",
               note="R of every area in numeric.lfc.nominal('newengland')")
     out.value("S6.4.1.3/case4/P_up", settings["grc_rate"]["value"], settings=used,
-              note="the GRC rising rate used")
+              note="the GRC rising rate used", basis="input")
     out.value("S6.4.1.3/case4/P_down", -settings["grc_rate"]["value"], settings=used,
-              note="the GRC falling rate used")
-    out.value("S6.4.1.3/case4/N1", settings["gdb"]["value"]["N1"], settings=used)
-    out.value("S6.4.1.3/case4/N2", settings["gdb"]["value"]["N2"], settings=used)
+              note="the GRC falling rate used", basis="input")
+    out.value("S6.4.1.3/case4/N1", settings["gdb"]["value"]["N1"], settings=used,
+              basis="input")
+    out.value("S6.4.1.3/case4/N2", settings["gdb"]["value"]["N2"], settings=used,
+              basis="input")
     box = THESIS_BOXES["newengland"]
     for k, (lo, hi) in box.items():
-        out.value(f"S6.4.1.3/case4/box/{k}/lo", lo, note="numeric.worst_case.THESIS_BOXES")
-        out.value(f"S6.4.1.3/case4/box/{k}/hi", hi, note="numeric.worst_case.THESIS_BOXES")
+        out.value(f"S6.4.1.3/case4/box/{k}/lo", lo, note="numeric.worst_case.THESIS_BOXES",
+                  basis="input")
+        out.value(f"S6.4.1.3/case4/box/{k}/hi", hi, note="numeric.worst_case.THESIS_BOXES",
+                  basis="input")
 
 
 def _appendix(out: StudyOutput) -> None:
@@ -429,9 +433,10 @@ def _case4(out: StudyOutput, settings: dict) -> None:
     used = pick(settings, "horizon", "dt", "derivative", "ties", "grc_rate", "gdb", "limits")
     for k, (amp, tl) in enumerate(zip(nl.settings["load"], nl.settings["t_load"],
                                       strict=True)):
-        out.value(f"S6.4.1.3/case4/load/area{k + 1}", amp, note="load step simulated")
+        out.value(f"S6.4.1.3/case4/load/area{k + 1}", amp, note="load step simulated",
+                  basis="input")
         out.value(f"S6.4.1.3/case4/t_load/area{k + 1}", tl, note="time of the load step "
-                  "simulated")
+                  "simulated", basis="input")
     inl = _idx(t, nl.df[0])
     ilin = _idx(t, lin.df[0])
     rows = []

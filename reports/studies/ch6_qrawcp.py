@@ -86,6 +86,9 @@ TWO_AREA_METHODS = (PROPOSED, "tan", "anwar_pan")
 TIE_COEFFICIENT = 0.545 / (2.0 * np.pi)
 
 GRC = {"rate": 0.1 / 60.0, "where": "turbine"}
+#: Case 3 load steps (p.u. MW) in areas 1 and 2 and their times (s), as simulated.
+TWO_AREA_LOADS = (0.01, 0.01)
+TWO_AREA_LOAD_TIMES = (1.0, 15.0)
 GDB = {"model": "backlash", "width": 0.0006}
 
 SETTINGS = {
@@ -122,8 +125,8 @@ SETTINGS = {
                           "the comparison controllers' gains are not printed: fitted to the "
                           "nominal columns of Tables 6.4 (case 1(a)) and 6.5 (case 2(a)) by "
                           "numeric.lfc_comparison, labelled inferred"),
-    "two_area": setting({"B": 0.425, "T12": 0.545 / (2 * np.pi), "loads": [0.01, 0.01],
-                         "t_load": [1.0, 15.0]},
+    "two_area": setting({"B": 0.425, "T12": 0.545 / (2 * np.pi),
+                         "loads": list(TWO_AREA_LOADS), "t_load": list(TWO_AREA_LOAD_TIMES)},
                         "Note 2 values (ERRATA two-area conflict: Case 3's 4.2 and 0.35 are the "
                         "reheat T_R and c); 0.545 read as 2 pi T12 (our assumption: with "
                         "T12 = 0.545 in (6.6) the proposed PID on the ACE diverges); loads as in "
@@ -184,18 +187,24 @@ def _single(model: str, nonlinear: bool, horizon: float, dt: float):
     return t, {k: r.df[i, 0] for i, k in enumerate(keys)}, r.settings
 
 
+def two_area_plant():
+    """The nominal two-area system the Case 3 simulations use: lfc.nominal's areas (B = 0.425)
+    with the tie coefficient :data:`TIE_COEFFICIENT` (setting ``two_area``)."""
+    base = lfc.nominal("two_area")
+    return lfc.MultiArea(base.areas, ((0, 1, TIE_COEFFICIENT),))
+
+
 @functools.cache
 def _two_area(nonlinear: bool, horizon: float, dt: float):
     t = np.linspace(0.0, horizon, int(round(horizon / dt)) + 1)
     ctr = controllers("nonreheat")
-    base = lfc.nominal("two_area")
-    p0 = lfc.MultiArea(base.areas, ((0, 1, TIE_COEFFICIENT),))
+    p0 = two_area_plant()
     keys = [(m, pl) for pl in PLANTS for m in TWO_AREA_METHODS]
     params = [p0.scaled(SCALE_OF[pl]) if SCALE_OF[pl] != 1.0 else p0 for _, pl in keys]
     pids = [(ctr[m], ctr[m]) for m, _ in keys]
     kw = {"grc": GRC, "gdb": GDB} if nonlinear else {}
-    r = lfc.simulate_lfc("two_area", params, pids, t, load=(0.01, 0.01), t_load=(1.0, 15.0),
-                         **kw)
+    r = lfc.simulate_lfc("two_area", params, pids, t, load=TWO_AREA_LOADS,
+                         t_load=TWO_AREA_LOAD_TIMES, **kw)
     return t, {k: (r.df[i], r.ptie[i]) for i, k in enumerate(keys)}, r.settings
 
 
@@ -232,6 +241,16 @@ def _fitted(table: str, case: str, method: str, plant: str) -> bool:
             and (table, case) in (("Table 6.2", ""), ("Table 6.4", "1a"), ("Table 6.5", "2a")))
 
 
+#: The gain claims the weights Q were inferred from: the printed non-reheat gains (6.5208,
+#: 8.7649, 3.1385), which 6.4.1.1 and 6.4.1.2 Cases 1 and 3 print.
+FITTED_GAINS = ("S6.4.1.1/gains", "S6.4.1.2/case1/gains", "S6.4.1.2/case3/gains")
+Q_FITTED = ("Q = diag(100, 100, 1000) (R = 1, rule kn) was inferred from these printed gains "
+            "(numeric.infer_weights); the weights are not identifiable from the gains")
+CELL_FITTED = ("the comparison PID's gains were fitted to this column (numeric.lfc_comparison "
+               "infers them from the nominal column of Table 6.4 case 1(a) / Table 6.5 case "
+               "2(a))")
+
+
 def _origin(method: str) -> str:
     return "QRAWCP (printed gains)" if method == PROPOSED else "inferred"
 
@@ -254,7 +273,9 @@ def _index_table(out: StudyOutput, table: str, title: str, rows_spec, values, sc
                         + (["reheat_uncertainty"] if table == "Table 6.5" else [])
                     out.value(cid, v, settings=pick(settings, *names), downstream=fitted,
                               note=("fitted cell: the inferred gains were fitted to this "
-                                    "column (reproduces by construction)") if fitted else "")
+                                    "column (reproduces by construction)") if fitted else "",
+                              basis="fitted" if fitted else None,
+                              basis_note=CELL_FITTED if fitted else "")
                     row.append({"claim": cid})
             rows.append(row)
     out.table(table if area is None else f"{table} (area {area})", title, cols, rows, notes)
@@ -336,7 +357,10 @@ def qrawcp_lfc_study(settings):
             cid = f"{cid_base}/{name}"
             note = (f"(6.32) as printed (same LQR) gives {as_printed[name]:.6g}; the value is the "
                     "corrected matching's" if key == "nonreheat" else "")
-            out.value(cid, getattr(r, name), settings=pick(S, "q", "r", "rule"), note=note)
+            fitted = cid_base in FITTED_GAINS
+            out.value(cid, getattr(r, name), settings=pick(S, "q", "r", "rule"), note=note,
+                      basis="fitted" if fitted else None,
+                      basis_note=Q_FITTED if fitted else "")
             row.append({"claim": cid})
         row.append({"value": float(r.lam)})
         row.append("stable" if r.stable else "UNSTABLE")
@@ -364,15 +388,20 @@ def qrawcp_lfc_study(settings):
               notes="; ".join(c632.notes))
 
     # ---- data of Cases 2 and 3 (6.4.1.1) ------------------------------------------------------
-    out.value("S6.4.1.1/case2/GRC_per_min", GRC["rate"] * 60.0, settings=pick(S, "grc"))
-    out.value("S6.4.1.1/case2/GRC_per_s", GRC["rate"], settings=pick(S, "grc"))
-    out.value("S6.4.1.1/case2/GDB_percent", GDB["width"] * 100.0, settings=pick(S, "gdb"))
+    out.value("S6.4.1.1/case2/GRC_per_min", GRC["rate"] * 60.0, settings=pick(S, "grc"),
+              basis="input")
+    out.value("S6.4.1.1/case2/GRC_per_s", GRC["rate"], settings=pick(S, "grc"), basis="input")
+    out.value("S6.4.1.1/case2/GDB_percent", GDB["width"] * 100.0, settings=pick(S, "gdb"),
+              basis="input")
     out.value("S6.4.1.1/case2/GDB_Hz", GDB["width"] * 60.0, settings=pick(S, "gdb"),
-              note="0.06 % of 60 Hz")
-    two = S["two_area"]["value"]
-    out.value("S6.4.1.1/case3/T12", two["T12"], settings=pick(S, "two_area"))
-    out.value("S6.4.1.1/case3/B", two["B"], settings=pick(S, "two_area"))
-    out.value("S6.4.1.1/case3/load", two["loads"][0], settings=pick(S, "two_area"))
+              note="0.06 % of 60 Hz", basis="input")
+    # echoed from the objects the simulations use (never a second copy)
+    p_two = two_area_plant()
+    out.value("S6.4.1.1/case3/T12", p_two.ties[0][2], settings=pick(S, "two_area"),
+              basis="input")
+    out.value("S6.4.1.1/case3/B", p_two.areas[0].B, settings=pick(S, "two_area"), basis="input")
+    out.value("S6.4.1.1/case3/load", TWO_AREA_LOADS[0], settings=pick(S, "two_area"),
+              basis="input")
 
     # ---- comparison gains (origin shown) ---------------------------------------------------------
     crow = []
