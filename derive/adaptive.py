@@ -168,6 +168,30 @@ class AdaptiveLaw:
         """True when (4.13) equals the ratio-of-rates rule on every trajectory (proven)."""
         return sympy.cancel(self.along(self.gradient) - self.along(self.ratio_rule)) == 0
 
+    def to_json(self) -> dict:
+        """The law as SymPy text (what ``pidkit adaptive-law`` and ``pidkit plant analyse``
+        print): ``order``, ``b0``, ``e_inst``, ``gradient``, ``denominator``,
+        ``denominator_on_trajectory``, ``denominator_is_b0_di``, ``ratio_rule``, ``reduces``
+        (both proven symbolically) and ``symbols`` (what the signal names mean)."""
+        on_trajectory = self.denominator_on_trajectory
+        return {
+            "order": self.order,
+            "b0": str(self.b0),
+            "e_inst": str(self.e_inst),
+            "gradient": str(self.gradient),
+            "denominator": str(self.denominator),
+            "denominator_on_trajectory": str(on_trajectory),
+            "denominator_is_b0_di": sympy.cancel(on_trajectory - self.b0 * sig("i", 1)) == 0,
+            "ratio_rule": str(self.ratio_rule),
+            "reduces": bool(self.reduces),
+            "symbols": {
+                "y0, y1, ...": "plant output and its time derivatives",
+                "i0, i1, ...": "plant input i = sum w_n u_n (4.1) and its time derivatives",
+                "u_n": "output of candidate controller n",
+                "r": "constant reference",
+            },
+        }
+
     def compare(self) -> list[Verdict]:
         """The derived law's own identities, then every printed form's computed verdict."""
         out = [

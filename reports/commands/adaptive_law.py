@@ -49,24 +49,7 @@ def run(args) -> dict:
 
     plant = parse_plant(args.num, args.den, max_order=MAX_CLI_ORDER)
     lw = law(list(plant.num), list(plant.den))
-    return {
-        "plant": str(plant),
-        "order": lw.order,
-        "b0": str(lw.b0),
-        "e_inst": str(lw.e_inst),
-        "gradient": str(lw.gradient),
-        "denominator": str(lw.denominator),
-        "denominator_on_trajectory": str(lw.denominator_on_trajectory),
-        "denominator_is_b0_di": bool(lw.denominator_is_b0_di),
-        "ratio_rule": str(lw.ratio_rule),
-        "reduces": bool(lw.reduces),
-        "symbols": {
-            "y0, y1, ...": "plant output and its time derivatives",
-            "i0, i1, ...": "plant input i = sum w_n u_n (4.1) and its time derivatives",
-            "u_n": "output of candidate controller n",
-            "r": "constant reference",
-        },
-    }
+    return {"plant": str(plant), **lw.to_json()}
 
 
 def format_text(result: dict) -> str:
