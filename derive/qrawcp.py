@@ -1,4 +1,4 @@
-"""QRAWCP coefficient matching for an all-pole plant ``b0/den`` of order n, (3.11)-(3.21).
+"""QRAWCP coefficient matching for a plant ``num/den`` of order n, (3.11)-(3.21).
 
 Conventions (ERRATA.md, Chapter 3; docs/architecture.md):
 
@@ -23,6 +23,23 @@ same formulas as ``value``; Example 2), ``coefficient`` (L from the s^n coeffici
 ``s3`` (L from the s^3 coefficient; Example 3/4, (3.62)-(3.63)).  ``pi=True`` (QRAWCP-PI):
 Kd = 0, and the kd/coefficient/s3 rules take L from the s^2 coefficient.
 
+Plants with zeros (``m = deg num >= 1``, :func:`matching` with ``m``): the plant is
+``num/den``, ``num = b_m s^m + ... + b1 s + b0`` (coefficients ``b0..b_m`` low first, den monic);
+the LQR is the same (controllable canonical form of ``den`` with ``B = e_n``; the output row
+``C = [b0, b1, ..., b_m, 0, ...]`` does not enter it), so the target (3.16) is unchanged, and the
+achieved loop is the full (3.19), ``s den + num (Kd s^2 + Kp s + Ki)``:
+``A_j = a_{j-1} + b_j Ki + b_{j-1} Kp + b_{j-2} Kd`` (``b_k = 0`` outside ``0..m``).  Every
+coefficient is still linear in the unknowns (L, Kp, Ki, Kd), so each rule matches the same powers
+as for the all-pole plant: the gains from s^0, s^1, s^2 (a triangular system with diagonal
+``b0``, so ``b0 = num(0) != 0`` is needed: a plant zero at s = 0 would be cancelled by the
+integrator and leave a closed-loop pole at s = 0), and L from the rule's anchor power (now a
+combination of L and the gains, solved after the gains are written in terms of L).  Relative
+degree 1 (``m = n - 1``): the s^{n+1} coefficient ``1 + b_{n-1} Kd`` is not matched (its residual
+``-b_{n-1} Kd`` is reported).  Relative degree 0 (``m = n``) is refused for the PID (the ideal
+derivative on a biproper plant makes the loop transfer improper; the loop polynomial would have
+degree n + 2 against the target's n + 1) and allowed for the PI design (its s^{n+1} coefficient
+``1 + b_n Kp`` is unmatched).  For ``m = 0`` the matching is the all-pole one above, unchanged.
+
 The solving is done by SymPy (``linsolve``: the matched equations are linear in the unknowns).
 """
 
@@ -40,6 +57,7 @@ __all__ = [
     "RULES",
     "Matching",
     "plant_symbols",
+    "numerator_symbols",
     "P_symbols",
     "matching",
     "in_terms_of_P",
@@ -72,6 +90,13 @@ def plant_symbols(n: int) -> SimpleNamespace:
 
 
 @functools.cache
+def numerator_symbols(m: int) -> tuple:
+    """``(b0, b1, ..., b_m)``: the numerator coefficients, low power first (``b0`` is the symbol
+    of :func:`plant_symbols`, the all-pole plant's gain)."""
+    return tuple(sympy.Symbol(f"b{k}", real=True) for k in range(m + 1))
+
+
+@functools.cache
 def P_symbols(n: int) -> sympy.Matrix:
     """The symmetric Riccati solution ``P`` with entries ``p_jk`` (1-based, ``p_jk = p_kj``)."""
     def entry(i, j):
@@ -90,8 +115,11 @@ class Matching:
     - ``staged``: the same with the gains written in terms of the symbol L (easier to read);
     - ``matched``: the powers of s whose coefficients are matched exactly (low first);
     - ``anchor``: the power L is taken from (None when L is given);
-    - ``residual``: {power: target - achieved} for every power 0..n not in ``matched``;
-    - ``target``/``achieved``: {power: coefficient} for powers 0..n+1 (symbols L, K's free).
+    - ``residual``: {power: target - achieved} for every power 0..n not in ``matched`` (and
+      n + 1 where the numerator reaches it: relative degree 1, or 0 with the PI);
+    - ``target``/``achieved``: {power: coefficient} for powers 0..n+1 (symbols L, K's free);
+    - ``inputs``: the arguments of the generated code, ``a0..a_{n-1}, c0..c_{n-1}, b0..b_m, L,
+      Kd, delta``; ``m``: the numerator degree (0: all-pole).
     """
 
     n: int
@@ -105,6 +133,7 @@ class Matching:
     target: MappingProxyType
     achieved: MappingProxyType
     inputs: tuple
+    m: int = 0
 
     def latex(self, staged: bool = True) -> dict[str, str]:
         """{name: LaTeX of the right-hand side}; ``staged`` writes the gains in terms of L.
@@ -159,17 +188,29 @@ def _kind(rule: str) -> str:
     return kind
 
 
-def matching(n: int, rule: str, pi: bool = False) -> Matching:
-    """The cached symbolic QRAWCP matching for plant order n (>= 2) and a rule.
+def matching(n: int, rule: str, pi: bool = False, m: int = 0) -> Matching:
+    """The cached symbolic QRAWCP matching for plant order n (>= 2), numerator degree ``m``
+    (0: all-pole ``b0/den``; 1..n-1, or n for the PI design: a plant with zeros) and a rule.
 
     ``rule`` is one of :data:`RULES` (a ``"value:X"``/``"dominant:M"`` suffix is ignored here:
     the number enters as the symbol L).  Raises :class:`InputError` for a rule that does not
     apply to this order (``kd`` needs n = 2 unless ``pi``; ``coefficient`` needs n >= 3 unless
-    ``pi``; ``s3`` needs n >= 3 unless ``pi``).
+    ``pi``; ``s3`` needs n >= 3 unless ``pi``) and for a biproper plant (``m = n``) without
+    ``pi``.
     """
     if not isinstance(n, int) or isinstance(n, bool) or n < 2:
         raise InputError(f"QRAWCP needs a plant of order >= 2 (got {n})")
-    return _matching(n, _kind(rule), bool(pi))
+    if not isinstance(m, int) or isinstance(m, bool) or not 0 <= m <= n:
+        raise InputError(f"the numerator degree must be in 0..{n} for order {n} (got {m})")
+    if m == n and not pi:
+        raise InputError(
+            "a biproper plant (numerator degree = denominator degree) has no QRAWCP PID: the "
+            "ideal derivative makes the loop transfer improper; use the QRAWCP-PI design (Kd = 0)"
+        )
+    kind = _kind(rule)
+    if m == 0:
+        return _matching(n, kind, bool(pi))
+    return _matching_zeros(n, m, kind, bool(pi))
 
 
 @functools.cache
@@ -188,32 +229,14 @@ def _matching(n: int, kind: str, pi: bool) -> Matching:
         sol = _solve_linear([eq[j] for j in gain_powers], gains)
         matched = list(gain_powers)
     elif kind == "kd" and not pi:
-        if n != 2:
-            raise InputError(
-                f"rule kd applies to 2nd-order plants only (this plant has order {n}); "
-                "use --lam-rule s3, coefficient, value:X or dominant:M"
-            )
+        _kd_order(n)
         sol = _solve_linear([eq[0], eq[1], eq[2]], [S.L, S.Kp, S.Ki])
         L_expr = sol.pop(S.L)
         given_L = False
         anchor = 2
         matched = [0, 1, 2]
     else:  # coefficient / s3 / PI kd-like: L from one coefficient that contains no gain
-        if pi:
-            anchor = 2
-        elif kind == "coefficient":
-            if n == 2:
-                raise InputError(
-                    "rule coefficient needs order >= 3: for a 2nd-order plant the s^2 "
-                    "coefficient contains Kd; use --kd KD (rule kd)"
-                )
-            anchor = n
-        else:  # s3
-            if n < 3:
-                raise InputError(
-                    "rule s3 needs order >= 3; for a 2nd-order plant use --kd KD (rule kd)"
-                )
-            anchor = 3
+        anchor = _anchor(n, kind, pi)
         L0 = sympy.cancel(sympy.solve(eq[anchor], S.L)[0])
         L_expr = L0 - S.delta if kind == "coefficient" else L0
         given_L = False
@@ -252,6 +275,135 @@ def _matching(n: int, kind: str, pi: bool) -> Matching:
         target=MappingProxyType(T),
         achieved=MappingProxyType(A),
         inputs=inputs,
+    )
+
+
+def _achieved_zeros(S, b: tuple, pi: bool) -> dict[int, sympy.Expr]:
+    """(3.19) for ``num = sum b_k s^k``: ``A_j = a_{j-1} + b_j Ki + b_{j-1} Kp + b_{j-2} Kd``."""
+    n = S.n
+    a = list(S.a) + [sympy.Integer(1)]
+
+    def bk(k):
+        return b[k] if 0 <= k < len(b) else sympy.Integer(0)
+
+    out = {}
+    for j in range(n + 2):
+        v = a[j - 1] if j >= 1 else sympy.Integer(0)
+        v += bk(j) * S.Ki + bk(j - 1) * S.Kp
+        if not pi:
+            v += bk(j - 2) * S.Kd
+        out[j] = v
+    return out
+
+
+def _affine_at(v: sympy.Expr, L: sympy.Symbol, at: tuple | None) -> sympy.Expr:
+    """``v`` (affine in ``L``, with a denominator free of ``L``: the gains and residuals once the
+    gains are written in terms of L, whose denominators are powers of b0) at ``L = N/D``
+    (``at = (N, D)``; None: L stays), as one fraction.  Done by polynomial products: a
+    ``cancel`` of the substituted expression needs a multivariate gcd and takes minutes for
+    n = 7."""
+    num, den = sympy.fraction(sympy.together(v))
+    p = sympy.Poly(num, L)
+    if p.degree() > 1 or L in den.free_symbols:
+        raise ArithmeticError(f"not affine in {L}: {v}")
+    p1, p0 = p.coeff_monomial(L), p.coeff_monomial(1)
+    if at is None:
+        return sympy.expand(p0 + p1 * L) / den
+    N, D = at
+    return sympy.expand(p0 * D + p1 * N) / sympy.expand(den * D)
+
+
+def _kd_order(n: int) -> None:
+    if n != 2:
+        raise InputError(
+            f"rule kd applies to 2nd-order plants only (this plant has order {n}); "
+            "use rule s3, coefficient, value:X or dominant:M"
+        )
+
+
+def _anchor(n: int, kind: str, pi: bool) -> int:
+    """The power that fixes L for the rules coefficient/s3 (and kd, PI): as in :func:`_matching`."""
+    if pi:
+        return 2
+    if kind == "coefficient":
+        if n == 2:
+            raise InputError(
+                "rule coefficient needs order >= 3: for a 2nd-order plant the s^2 "
+                "coefficient contains Kd; use rule kd with a given Kd"
+            )
+        return n
+    if n < 3:
+        raise InputError(
+            "rule s3 needs order >= 3; for a 2nd-order plant use rule kd with a given Kd")
+    return 3
+
+
+@functools.cache
+def _matching_zeros(n: int, m: int, kind: str, pi: bool) -> Matching:
+    """The matching for a plant with zeros (module docstring): the gains from the s^0..s^2 (PI:
+    s^0, s^1) equations, written in terms of L (``staged``); L given (value, dominant), or from
+    the anchor power's equation after the gains are substituted (kd, coefficient, s3, PI)."""
+    S = plant_symbols(n)
+    b = numerator_symbols(m)
+    T = _target(S)
+    A = _achieved_zeros(S, b, pi)
+    eq = {j: T[j] - A[j] for j in range(n + 2)}
+    gains = [S.Kp, S.Ki] + ([] if pi else [S.Kd])
+    gain_powers = [0, 1] + ([] if pi else [2])
+    anchor = None
+    if kind == "kd" and not pi:
+        _kd_order(n)
+        staged_sol = _solve_linear([eq[0], eq[1]], [S.Kp, S.Ki])  # Kd given
+        L_expr = _solve_linear([eq[2].subs(staged_sol)], [S.L])[S.L]
+        anchor = 2
+        at = sympy.fraction(sympy.together(L_expr))
+        sol = {g: _affine_at(v, S.L, at) for g, v in staged_sol.items()}
+        matched = [0, 1, 2]
+    else:
+        staged_sol = _solve_linear([eq[j] for j in gain_powers], gains)
+        at = None
+        if kind in ("value", "dominant"):
+            L_expr = S.L
+            sol = staged_sol
+            matched = list(gain_powers)
+        else:
+            anchor = _anchor(n, kind, pi)
+            L0 = _solve_linear([eq[anchor].subs(staged_sol)], [S.L])[S.L]
+            L_expr = L0 - S.delta if kind == "coefficient" else L0
+            at = sympy.fraction(sympy.together(L_expr))
+            sol = {g: _affine_at(v, S.L, at) for g, v in staged_sol.items()}
+            matched = list(gain_powers) if kind == "coefficient" else sorted(gain_powers + [anchor])
+
+    formulas = {"L": L_expr, "lam": -L_expr}
+    staged = {"L": L_expr, "lam": -S.L}
+    for name, sym in (("Kp", S.Kp), ("Ki", S.Ki), ("Kd", S.Kd)):
+        if sym in sol:
+            formulas[name] = sol[sym]
+        else:  # Kd: an input (rule kd) or zero (PI)
+            formulas[name] = sympy.Integer(0) if pi else S.Kd
+        staged[name] = staged_sol.get(sym, formulas[name])
+
+    residual = {}
+    for j in range(n + 2):
+        if j in matched:
+            continue
+        v = _affine_at(eq[j].subs(staged_sol), S.L, at)
+        if j <= n or v != 0:  # s^{n+1}: only where num (Kd s^2 + Kp s) reaches it
+            residual[j] = v
+    inputs = tuple(S.a) + tuple(S.c) + b + (S.L, S.Kd, S.delta)
+    return Matching(
+        n=n,
+        rule=kind,
+        pi=pi,
+        formulas=MappingProxyType(formulas),
+        staged=MappingProxyType(staged),
+        matched=tuple(matched),
+        anchor=anchor,
+        residual=MappingProxyType(residual),
+        target=MappingProxyType(T),
+        achieved=MappingProxyType(A),
+        inputs=inputs,
+        m=m,
     )
 
 

@@ -1,10 +1,13 @@
 """Linear quadratic regulator on the controllable canonical form, thesis Section 3.1.
 
 - :func:`canonical_form` builds (3.12)/(3.13) with the input column normalised to ``B = e_n``
-  (the plant gain b0 enters the QRAWCP design only when matching, see ERRATA.md, Chapter 3).
+  (the plant gain b0 enters the QRAWCP design only when matching, see ERRATA.md, Chapter 3);
+  it takes the denominator or any plant :func:`numeric.plant_input.as_num_den` takes.
 - :func:`lqr` solves the algebraic Riccati equation (3.9) ``PA + A^T P - P B R^-1 B^T P = -Q``
   with :func:`scipy.linalg.solve_continuous_are` and returns the optimal gain (3.10)/(3.14)
-  ``K = R^-1 B^T P`` and the closed-loop poles ``eig(A - BK)`` (3.15).
+  ``K = R^-1 B^T P`` and the closed-loop poles ``eig(A - BK)`` (3.15); ``lqr(sys, Q, R)`` takes
+  a python-control ``StateSpace`` (its ``A``, ``B``) in place of ``A, B``, as ``control.lqr``
+  does.
   The input checks (Q symmetric positive semi-definite, R symmetric positive definite,
   (A, B) stabilisable by the PBH rank test) are ours: scipy either raises an opaque error or
   silently returns a non-stabilising P for such input, and bad input must give a one-line
@@ -20,6 +23,7 @@ import numpy as np
 import scipy.linalg
 
 from derive.errors import InputError, NumericalError
+from numeric.plant_input import as_num_den, is_plant
 
 __all__ = ["LqrResult", "canonical_form", "lqr", "bryson", "modified_bryson"]
 
@@ -54,9 +58,13 @@ def _finite_matrix(x, name: str, ndim: int = 2) -> np.ndarray:
 def canonical_form(den) -> tuple[np.ndarray, np.ndarray]:
     """Controllable canonical form (3.12) of ``1/den`` with ``B = e_n``.
 
-    ``den`` lists the denominator coefficients highest power first; it is normalised to be
-    monic, ``s^n + a_{n-1} s^{n-1} + ... + a0``.  The last row of ``A`` is ``[-a0, ..., -a_{n-1}]``.
+    ``den`` lists the denominator coefficients highest power first (or is a plant object: a
+    python-control system, an object with ``as_floats()``, whose denominator is used); it is
+    normalised to be monic, ``s^n + a_{n-1} s^{n-1} + ... + a0``.  The last row of ``A`` is
+    ``[-a0, ..., -a_{n-1}]``.
     """
+    if is_plant(den):
+        den = as_num_den(den)[1]
     d = _finite_matrix(den, "den", ndim=1)
     nz = np.flatnonzero(d)
     if nz.size == 0:
@@ -113,13 +121,31 @@ def _check_residual(A, B, Q, R, P, K, rmin: float) -> None:
             f"against Q (smallest eigenvalue of R {rmin:.3g}, |Q| {qn:.3g})")
 
 
-def lqr(A, B, Q, R) -> LqrResult:
+def _state_space(obj) -> bool:
+    return (not isinstance(obj, (np.ndarray, list, tuple, str, bytes, int, float))
+            and hasattr(obj, "A") and hasattr(obj, "B"))
+
+
+def lqr(A, B, Q=None, R=None) -> LqrResult:
     """Continuous-time LQR, (3.4)-(3.10): ``K = R^-1 B^T P`` with P from the ARE (3.9).
 
-    Raises :class:`InputError` for wrong shapes, Q not symmetric positive semi-definite, R not
-    symmetric positive definite, (A, B) not stabilisable, or a Riccati equation without a
-    stabilising solution (typically (Q, A) has an undetectable mode on the imaginary axis).
+    ``lqr(A, B, Q, R)`` or ``lqr(sys, Q, R)`` with a python-control ``StateSpace`` (any object
+    with ``A`` and ``B`` attributes) in place of ``A, B``.  Raises :class:`InputError` for wrong
+    shapes, Q not symmetric positive semi-definite, R not symmetric positive definite, (A, B) not
+    stabilisable, or a Riccati equation without a stabilising solution (typically (Q, A) has an
+    undetectable mode on the imaginary axis).
     """
+    if _state_space(A):
+        if R is not None:
+            raise InputError("lqr(sys, Q, R): with a state-space system give only Q and R")
+        if getattr(A, "dt", 0) not in (0, None):
+            raise InputError(f"lqr: the system must be continuous-time (it has dt = {A.dt})")
+        A, B, Q, R = A.A, A.B, B, Q
+    elif is_plant(A):
+        raise InputError("lqr needs a state-space realisation (A, B) or a StateSpace; for a "
+                         "transfer function use canonical_form(den) or control.ss(tf)")
+    if Q is None or R is None:
+        raise InputError("lqr needs the weights Q and R: lqr(A, B, Q, R) or lqr(sys, Q, R)")
     A = _finite_matrix(A, "A")
     B = _finite_matrix(B, "B")
     Q = _finite_matrix(Q, "Q")

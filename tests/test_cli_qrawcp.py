@@ -35,9 +35,13 @@ def test_example1_json(capsys):
 
 
 def test_text_output(capsys):
-    status, out, _ = run(["--num", "1", "--den", "(s+1)^4"], capsys)  # default rule s3
+    status, out, _ = run(["--num", "1", "--den", "(s+1)^4"], capsys)  # default rule auto
     assert status == 0
-    assert "Kp =" in out and "rule s3" in out and "stable: NO" in out and "s^4" in out
+    assert "Kp = 1.37803" in out and "rule auto: s3 mirrored" in out and "stable: yes" in out
+    assert "why this rule: the exact s^3 match" in out and "s^4" in out
+    assert "--lam-rule value:-0.19528509070769703" in out
+    status, out, _ = run(["--num", "1", "--den", "(s+1)^4", "--lam-rule", "s3"], capsys)
+    assert status == 0 and "rule s3," in out and "stable: NO" in out and "why" not in out
 
 
 def test_expression_plant_and_rules(capsys):
@@ -74,7 +78,8 @@ def test_orders_the_thesis_never_used(den, capsys):
         (["--num", "1", "--den", "1 2 1", "--kd", "1", "--r", "0"], "R must be positive"),
         (["--num", "1", "--den", "1 2 1", "--kd", "1", "--r", "-1e-3"], "R must be positive"),
         (["--num", "s^3", "--den", "1 2 1", "--kd", "1"], "improper"),
-        (["--num", "s+1", "--den", "1 2 1", "--kd", "1"], "all-pole"),
+        (["--num", "s", "--den", "1 2 1", "--kd", "1"], "zero at s = 0"),
+        (["--num", "s^2+1", "--den", "1 2 1"], "biproper"),
         (["--num", "0", "--den", "1 2 1", "--kd", "1"], "zero gain"),
         (["--num", "1", "--den", "1 4 6 4 1", "--q", "1,1,1"],
          "--q has 3 entries but the plant has order 4"),
@@ -82,7 +87,10 @@ def test_orders_the_thesis_never_used(den, capsys):
         (["--num", "1", "--den", "1 2 1", "--lam-rule", "dominant:-1"], "M > 0"),
         (["--num", "1", "--den", "1 2 x", "--kd", "1"], "unknown name"),
         (["--num", "1", "--den", "1 2 (", "--kd", "1"], ""),
-        (["--num", "1", "--den", "1 2 1"], "--kd"),
+        (["--num", "1", "--den", "1 2 1", "--lam-rule", "kd"], "needs a derivative gain"),
+        (["--num", "1", "--den", "1 2 1", "--delta", "1"], "--delta applies only"),
+        (["--num", "1", "--den", "1 2 1", "--lam-rule", "s3", "--delta", "1"],
+         "--delta applies only"),
         (["--num", "1", "--den", "1 4 6 4 1", "--kd", "1"], "2nd-order"),
         (["--num", "1", "--den", "1 2 1", "--kd", "1", "--lam-rule", "s3"], "not allowed"),
         (["--den", "1 2 1", "--kd", "1"], "--num"),
@@ -112,3 +120,32 @@ def test_subprocess(tmp_path):
     )
     assert bad.returncode == 2 and bad.stdout == ""
     assert bad.stderr.count("\n") == 1 and "positive semi-definite" in bad.stderr
+
+
+OLD_KEYS = {"Kp", "Ki", "Kd", "lam", "lqr_gain", "lqr_poles", "target_poly", "achieved_poly",
+            "matched", "residual", "closed_loop_poles", "stable", "rule", "q", "r", "formulas"}
+
+
+def test_issue_plant_default_rule_is_stable(capsys):
+    """Issue 12: ``pidkit qrawcp --num 2 --den "1 12 20.02 0"`` (no rule) gave an unstable
+    loop; the default is now the thesis's reading and says so."""
+    status, out, err = run(["--num", "2", "--den", "1 12 20.02 0", "--json"], capsys)
+    assert status == 0 and err == ""
+    j = json.loads(out)
+    assert OLD_KEYS <= set(j) and {"rule_reason", "explicit_rule", "residual_norm"} <= set(j)
+    assert j["stable"] is True and j["rule"] == "auto: s3 mirrored"
+    assert "right half-plane" in j["rule_reason"] and j["lam"] < 0
+    assert all(re < 0 for re, _ in j["closed_loop_poles"])
+    status, out, _ = run(["--num", "2", "--den", "1 12 20.02 0", "--lam-rule", "auto"], capsys)
+    assert status == 0 and "rule auto: s3 mirrored" in out and "why this rule" in out
+
+
+def test_plant_with_zeros_and_no_stabilising_pole(capsys):
+    status, out, _ = run(["--num", "s+3", "--den", "(s+1)^2*(s+2)", "--lam-rule", "value:-2",
+                          "--json"], capsys)
+    assert status == 0
+    j = json.loads(out)
+    assert j["matched"] == [0, 1, 2] and set(j["residual"]) == {"s^3"} and j["num"] == [1.0, 3.0]
+    status, out, _ = run(["--num", "1", "--den", "s^3 - 1"], capsys)
+    assert status == 0 and "stable: NO" in out
+    assert "no added-pole location stabilises this plant with QRAWCP" in out

@@ -142,7 +142,7 @@ def test_matching_formulas_satisfy_matched_equations_symbolically():
     "n, rule, pi, message",
     [
         (3, "kd", False, "2nd-order"),
-        (2, "coefficient", False, "--kd"),
+        (2, "coefficient", False, "rule kd with a given Kd"),
         (2, "s3", False, "order >= 3"),
         (2, "bogus", False, "unknown rule"),
         (1, "value", False, "order >= 2"),
@@ -337,28 +337,34 @@ def test_anchor_rules_properties(p, data):
     "kwargs, message",
     [
         (dict(num=[1], den=[1, 4, 6, 4, 1], q=[1, 1, 1], lam_rule="s3"),
-         "--q has 3 entries but the plant has order 4"),
+         "q has 3 entries but the plant has order 4"),
         (dict(num=[1], den=[1, 2, 1], q=[-1, 1], kd=1), "positive semi-definite"),
         (dict(num=[1], den=[1, 2, 1], r=0.0, kd=1), "R must be positive"),
         (dict(num=[1], den=[1, 2, 1], r=-1.0, kd=1), "R must be positive"),
         (dict(num=[0], den=[1, 2, 1], kd=1), "zero gain"),
-        (dict(num=[1, 1], den=[1, 2, 1], kd=1), "all-pole"),
+        (dict(num=[1, 0], den=[1, 2, 1], kd=1), "zero at s = 0"),
         (dict(num=[1, 0, 0, 0], den=[1, 2, 1], kd=1), "improper"),
+        (dict(num=[1, 2, 3], den=[1, 2, 1], kd=1), "biproper"),
+        (dict(num=[1, 2, 3], den=[1, 2, 1]), "biproper"),
         (dict(num=[1], den=[1, 4, 6, 4, 1], kd=1), "2nd-order"),
-        (dict(num=[1], den=[1, 4, 6, 4, 1], lam_rule="kd"), "--kd"),
-        (dict(num=[1], den=[1, 2, 1]), "--kd"),
+        (dict(num=[1], den=[1, 4, 6, 4, 1], lam_rule="kd"), "needs a derivative gain kd"),
+        (dict(num=[1], den=[1, 2, 1], lam_rule="kd"), "needs a derivative gain kd"),
         (dict(num=[1], den=[1, 2, 1], lam_rule="dominant:0"), "M > 0"),
         (dict(num=[1], den=[1, 2, 1], lam_rule="dominant:-2"), "M > 0"),
-        (dict(num=[1], den=[1, 2, 1], lam_rule="dominant:abc"), "must be a finite number"),
+        (dict(num=[1], den=[1, 2, 1], lam_rule="dominant:abc"), "dominant:M"),
         (dict(num=[1], den=[1, 2, 1], lam_rule="dominant"), "needs a number"),
         (dict(num=[1], den=[1, 2, 1], lam_rule="fastest"), "unknown lambda rule"),
+        (dict(num=[1], den=[1, 2, 1], lam_rule="auto:3"), "unknown lambda rule"),
         (dict(num=[1], den=[1, 2, 1], lam_rule="s3:2"), "takes no number"),
-        (dict(num=[1], den=[1, 2, 1], lam_rule="value:-1", kd=1), "--kd"),
-        (dict(num=[1], den=[1, 2, 1], lam_rule="value:-1", delta=1), "--delta"),
-        (dict(num=[1], den=[1, 2, 1], kd=1, pi=True), "--pi"),
+        (dict(num=[1], den=[1, 2, 1], lam_rule="value:-1", kd=1), "implies rule kd"),
+        (dict(num=[1], den=[1, 2, 1], lam_rule="value:-1", delta=1), "delta applies only"),
+        (dict(num=[1], den=[1, 2, 1], delta=1), "delta applies only"),
+        (dict(num=[1], den=[1, 2, 1], kd=1, pi=True), "PI design"),
         (dict(num=[1], den=[1, 2], lam_rule="value:-1"), "orders 2..8"),
         (dict(num=[1], den=list(np.poly(-np.arange(1.0, 10.0))), lam_rule="s3"), "orders 2..8"),
         (dict(num=[1], den=[1, 2, float("nan")], kd=1), "finite"),
+        (dict(den=[1, 2, 1]), "needs a plant"),
+        (dict(num=[1], den=[1, 2, 1], plant_or_num=[1]), "plant once"),
     ],
 )
 def test_design_input_errors(kwargs, message):
@@ -366,12 +372,29 @@ def test_design_input_errors(kwargs, message):
         design(**kwargs)
 
 
+def test_library_errors_name_no_command_line_flags():
+    """Issue 12, item 5: a library error speaks of parameters, not of ``--kd``-style flags."""
+    cases = [dict(lam_rule="kd"), dict(lam_rule="value:-1", kd=1), dict(delta=1),
+             dict(q=[1, 1, 1]), dict(kd=1, pi=True), dict(lam_rule="coefficient")]
+    for kw in cases:
+        with pytest.raises(InputError) as exc:
+            design([1], [1, 2, 1], **kw)
+        assert "--" not in str(exc.value), (kw, str(exc.value))
+    for n, rule in ((3, "kd"), (2, "coefficient"), (2, "s3")):
+        with pytest.raises(InputError) as exc:
+            dq.matching(n, rule)
+        assert "--" not in str(exc.value)
+
+
 def test_to_json_keys():
     j = design(*EX2, lam_rule="dominant:2").to_json()
     assert set(j) == {"Kp", "Ki", "Kd", "lam", "lqr_gain", "lqr_poles", "target_poly",
                       "achieved_poly", "matched", "residual", "closed_loop_poles", "stable",
-                      "rule", "q", "r", "formulas"}
+                      "rule", "q", "r", "formulas", "rule_reason", "explicit_rule",
+                      "residual_norm", "search", "num", "den"}
     assert j["rule"] == "dominant:2" and j["q"] == [1.0, 1.0] and j["r"] == 1.0
+    assert j["rule_reason"] == "" and j["search"] is None and j["explicit_rule"] == "dominant:2.0"
+    assert j["num"] == [1.362e8] and j["den"] == [1.0, 1000.0, 8.476e4]
     assert all(isinstance(v, str) for v in j["formulas"].values())
 
 
@@ -380,3 +403,77 @@ def test_rule_keyword_alias():
         [1], [1, 4, 6, 4, 1], lam_rule="s3").lam
     with pytest.raises(InputError, match="rule"):
         design([1], [1, 4, 6, 4, 1], rule="s3", lam_rule="coefficient")
+
+
+# ------------------------------------------------------------------------------------------
+# plants with zeros (issue 12): the full loop polynomial s den + num (Kd s^2 + Kp s + Ki)
+
+
+def _loop_coefficients(n, m, pi):
+    """(3.19) for num = b_m s^m + ... + b0, expanded by SymPy from the polynomials themselves
+    (not from the matching's coefficient formulas): {power: coefficient}."""
+    S = dq.plant_symbols(n)
+    b = dq.numerator_symbols(m)
+    s = sympy.Symbol("s")
+    den = s**n + sum(S.a[i] * s**i for i in range(n))
+    num = sum(b[k] * s**k for k in range(m + 1))
+    pid = (0 if pi else S.Kd * s**2) + S.Kp * s + S.Ki
+    p = sympy.Poly(sympy.expand(s * den + num * pid), s)
+    return {j: p.coeff_monomial(s**j) for j in range(n + 2)}
+
+
+def _random_point(symbols, rng):
+    return {x: sympy.Rational(int(rng.integers(-97, 98)) or 1, int(rng.integers(1, 31)))
+            for x in symbols}
+
+
+def test_matching_with_zeros_solves_the_full_loop_polynomial():
+    """Every matched coefficient equation holds and every residual is target - achieved,
+    checked exactly (rational arithmetic) at two random rational points of the inputs: a nonzero
+    rational function vanishes there with probability ~0 (simplify() of every case took
+    minutes).  The loop coefficients are SymPy's expansion of s den + num (Kd s^2 + Kp s + Ki)."""
+    rng = np.random.default_rng(0)
+    for n in (2, 3, 4):
+        for m in range(1, n + 1):
+            for kind in dq.RULES:
+                for pi in (False, True):
+                    try:
+                        mt = dq.matching(n, kind, pi, m)
+                    except InputError as exc:
+                        assert (m == n and not pi) or "order" in str(exc), (n, m, kind, pi)
+                        continue
+                    S = dq.plant_symbols(n)
+                    A = _loop_coefficients(n, m, pi)
+                    assert all(sympy.expand(A[j] - mt.achieved[j]) == 0 for j in A)
+                    for _ in range(2):
+                        point = _random_point(mt.inputs, rng)
+                        unknowns = {S.L: mt.formulas["L"], S.Kp: mt.formulas["Kp"],
+                                    S.Ki: mt.formulas["Ki"], S.Kd: mt.formulas["Kd"]}
+                        at = dict(point)
+                        at.update({k: sympy.sympify(v).xreplace(point)
+                                   for k, v in unknowns.items()})
+                        for j in mt.matched:
+                            assert (mt.target[j] - A[j]).xreplace(at) == 0, (n, m, kind, pi, j)
+                        for j, v in mt.residual.items():
+                            d = (mt.target[j] - A[j]).xreplace(at) - v.xreplace(point)
+                            assert d == 0, (n, m, kind, pi, j)
+                    # the unmatched powers: every other one up to n, and s^{n+1} exactly when
+                    # num (Kd s^2 + Kp s) reaches it
+                    top = n + 1 if (m == n - 1 and not pi) or m == n else n
+                    assert set(mt.residual) | set(mt.matched) == set(range(top + 1))
+                    assert mt.m == m and len(mt.inputs) == 2 * n + m + 4
+
+
+def test_matching_m0_is_the_all_pole_matching():
+    assert dq.matching(4, "s3", False, 0) is dq.matching(4, "s3")
+    assert dq.numerator_symbols(2)[0] == dq.plant_symbols(3).b0
+
+
+@pytest.mark.parametrize("n, m, pi, message", [
+    (3, 3, False, "biproper"),
+    (3, 4, True, "numerator degree"),
+    (3, -1, False, "numerator degree"),
+])
+def test_matching_with_zeros_refuses(n, m, pi, message):
+    with pytest.raises(InputError, match=message):
+        dq.matching(n, "value", pi, m)

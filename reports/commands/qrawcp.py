@@ -1,11 +1,14 @@
-"""``pidkit qrawcp``: a QRAWCP PID for an all-pole plant (thesis Sections 3.2-3.3).
+"""``pidkit qrawcp``: a QRAWCP PID for a proper plant (thesis Sections 3.2-3.3).
 
     pidkit qrawcp --num NUM --den DEN [--q Q1,Q2,...] [--r R] [--kd KD | --lam-rule RULE]
                   [--delta D] [--pi] [--json]
 
 ``--kd KD`` implies ``--lam-rule kd`` (2nd-order plants).  Without ``--kd`` or ``--lam-rule``
-the rule is ``s3`` for plants of order >= 3 (the thesis's rule for its 4th-order examples, which
-for order 3 is the generic (3.21)); a 2nd-order plant then needs ``--kd`` or a rule.
+the rule is ``auto`` (:mod:`numeric.qrawcp`): the thesis's reading (``s3`` with the added pole
+mirrored into the left half-plane, or ``dominant:2`` for a 2nd-order PID), and if that loop is
+unstable a search of the added-pole location for a stabilising design; the output says which
+rule was used and why (``rule``, ``rule_reason``).  Plants with zeros are matched on the full
+loop polynomial ``s den + num (Kd s^2 + Kp s + Ki)``.
 The output is the dict of :meth:`numeric.qrawcp.QrawcpResult.to_json`.
 """
 
@@ -14,15 +17,8 @@ from __future__ import annotations
 import argparse
 
 from derive.errors import InputError
-from derive.parse import parse_number
-from reports.commands._common import (
-    add_json,
-    add_plant_arguments,
-    add_weight_arguments,
-    all_pole_plant,
-    floats,
-    negative_values,
-)
+from derive.parse import parse_number, parse_plant
+from reports.commands._common import add_json, add_weight_arguments, floats, negative_values
 
 NAME = "qrawcp"
 
@@ -30,7 +26,7 @@ NAME = "qrawcp"
 def add_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         NAME,
-        help="QRAWCP PID (LQR + compensating pole) for an all-pole plant NUM/DEN",
+        help="QRAWCP PID (LQR + compensating pole) for a proper plant NUM/DEN",
         description=(
             "QRAWCP PID design: LQR on the controllable canonical form (B = e_n, Q = diag(q), "
             "R = r), one compensating pole, coefficient matching with the PID loop "
@@ -38,14 +34,20 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         ),
     )
     negative_values(p)
-    add_plant_arguments(p)
+    p.add_argument("--num", required=True,
+                   help="numerator: coefficients highest power first or a polynomial in s")
+    p.add_argument(
+        "--den", required=True,
+        help="denominator: coefficients highest power first ('1 2 1', '1,2,1') or a "
+        "polynomial in s ('(s+1)^2')",
+    )
     add_weight_arguments(p, "the scalar R (default 1)")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--kd", help="derivative gain Kd (implies --lam-rule kd; order 2)")
     g.add_argument(
         "--lam-rule", dest="lam_rule",
-        help="kd | value:X (lam = X) | coefficient | s3 | dominant:M (lam = M x Re of the "
-        "dominant LQR pole)",
+        help="auto (default) | kd | value:X (lam = X) | coefficient | s3 | dominant:M (lam = "
+        "M x Re of the dominant LQR pole)",
     )
     p.add_argument(
         "--delta", default="0",
@@ -58,13 +60,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> dict:
-    from numeric.qrawcp import design
+    from numeric.qrawcp import AUTO, design
 
-    plant = all_pole_plant(args.num, args.den, "QRAWCP")
-    num, den = plant.as_floats()
+    plant = parse_plant(args.num, args.den)
     q = None
     if args.q is not None:
         q = floats(args.q, "--q")
+        if len(q) != plant.order:
+            raise InputError(f"--q has {len(q)} entr{'y' if len(q) == 1 else 'ies'} but the "
+                             f"plant has order {plant.order}")
     r = float(parse_number(args.r, what="--r"))
     delta = float(parse_number(args.delta, what="--delta"))
     kd = None if args.kd is None else float(parse_number(args.kd, what="--kd"))
@@ -72,13 +76,11 @@ def run(args) -> dict:
         rule = "kd"
     elif args.lam_rule is not None:
         rule = args.lam_rule
-    elif args.pi or plant.order >= 3:
-        rule = "s3"
     else:
-        raise InputError(
-            "a 2nd-order plant needs --kd KD or --lam-rule (value:X, dominant:M)"
-        )
-    return design(num, den, q=q, r=r, lam_rule=rule, kd=kd, delta=delta, pi=args.pi).to_json()
+        rule = AUTO
+    if delta != 0.0 and rule.strip().lower() != "coefficient":
+        raise InputError("--delta applies only to --lam-rule coefficient")
+    return design(plant, q=q, r=r, lam_rule=rule, kd=kd, delta=delta, pi=args.pi).to_json()
 
 
 def _fmt_poly(coeffs) -> str:
@@ -112,6 +114,12 @@ def format_text(result: dict) -> str:
         lines.append("  residual: none (every coefficient matched)")
     lines.append(f"  closed-loop poles: {_fmt_poles(result['closed_loop_poles'])}")
     lines.append(f"  stable: {'yes' if result['stable'] else 'NO'}")
+    if result.get("rule_reason"):
+        lines.append(f"  why this rule: {result['rule_reason']}")
+        if result.get("explicit_rule") and result["explicit_rule"] != result["rule"]:
+            pi = " --pi" if "(PI)" in result["rule"] else ""
+            lines.append("  the same design with an explicit rule: --lam-rule "
+                         f"{result['explicit_rule']}{pi}")
     lines.append("  formulas:")
     for k, v in result["formulas"].items():
         lines.append(f"    {k} = {v}")
