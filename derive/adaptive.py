@@ -209,7 +209,11 @@ def _verdict(label: str, claim: str, difference: sympy.Expr) -> Verdict:
     return Verdict(label, claim, diff == 0, str(diff))
 
 
-def _coeffs(values: Sequence[Any], what: str) -> tuple:
+def _coeffs(values: Sequence[Any] | str, what: str) -> tuple:
+    if isinstance(values, str):  # "1 2 1" or "(s+1)^2": the restricted parser, never sympify
+        from derive.parse import parse_poly
+
+        return tuple(parse_poly(values, what=what))
     out = []
     for v in values:
         try:
@@ -220,14 +224,22 @@ def _coeffs(values: Sequence[Any], what: str) -> tuple:
     return tuple(out)
 
 
-def law(num: Sequence[Any], den: Sequence[Any], *, reference: sympy.Expr = r,
-        printed: dict | None = None, checks: Sequence[Callable] = ()) -> AdaptiveLaw:
+def law(num: Sequence[Any] | str | Any, den: Sequence[Any] | str | None = None, *,
+        reference: sympy.Expr = r, printed: dict | None = None,
+        checks: Sequence[Callable] = ()) -> AdaptiveLaw:
     """Derive (4.8)-(4.14) for the plant ``num/den`` (coefficients highest power first, numbers
-    or SymPy expressions; ``deg num <= deg den``, ``den`` of degree >= 1).
+    or SymPy expressions, or the strings the command line takes: ``"1 2 1"``, ``"(s+1)^2"``,
+    parsed by :mod:`derive.parse`; or one :class:`derive.parse.Plant` as ``num`` and no ``den``;
+    ``deg num <= deg den``, ``den`` of degree >= 1).  python-control objects are converted by
+    :func:`numeric.plant_input.as_num_den` first (``law(*as_num_den(tf))``).
 
     Raises :class:`InputError` for an improper plant, a constant denominator, a zero numerator,
     or ``b0 = 0`` (a zero at ``s = 0``: (4.13) is then ``0/0`` on every trajectory).
     """
+    if den is None:
+        if not (hasattr(num, "num") and hasattr(num, "den")):
+            raise InputError("the plant needs a denominator (law(num, den) or law(plant))")
+        num, den = num.num, num.den
     b = tuple(reversed(_strip(_coeffs(num, "numerator"))))
     a = tuple(reversed(_strip(_coeffs(den, "denominator"))))
     if not b:

@@ -83,9 +83,9 @@ def design_with_rule(num, den, q, r=1.0, lam_rule="coefficient", kd=None, delta=
     module docstring).  Returns the :class:`numeric.qrawcp.QrawcpResult`."""
     if isinstance(lam_rule, str) and lam_rule.strip().lower() == "kn":
         if pi:
-            raise InputError("rule kn is for the PID design (no --pi)")
+            raise InputError("rule kn is for the PID design, not the PI design")
         if kd is not None or delta:
-            raise InputError("rule kn takes neither --kd nor --delta")
+            raise InputError("rule kn takes neither a given Kd nor a delta")
         _, den_m = _plant(num, den)
         A, B = canonical_form(den_m)
         qv = np.atleast_1d(np.asarray(q, dtype=float))

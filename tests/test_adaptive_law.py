@@ -157,3 +157,20 @@ def test_denominator_is_b0_di_along_simulated_trajectory(plant, sines):
     terms = sympy.Add.make_args(lw.denominator)
     scale = sum(np.abs(sympy.lambdify(syms, tm, "numpy")(*yk, *ik[: m + 2])) for tm in terms)
     assert np.all(np.abs(v - b0 * ik[1]) <= REL_TOL * (scale + abs(b0) * np.abs(ik[1])) + 1e-12)
+
+
+def test_law_takes_the_strings_and_plants_the_command_line_takes():
+    """Issue 12: ``law`` accepts "1 2 1"/"(s+1)^2" strings (the restricted parser) and a
+    :class:`derive.parse.Plant`, and gives the same law as coefficient lists."""
+    from derive.adaptive import law
+    from derive.errors import InputError
+    from derive.parse import parse_plant
+
+    ref = law([2, 1, 6], [1, 6, 11, 6])
+    assert law("2*s^2 + s + 6", "(s+1)*(s+2)*(s+3)").gradient == ref.gradient
+    assert law("2 1 6", "1 6 11 6").gradient == ref.gradient
+    assert law(parse_plant("2*s^2+s+6", "(s+1)*(s+2)*(s+3)")).gradient == ref.gradient
+    with pytest.raises(InputError):
+        law("2*s + __import__('os')", "s + 1")
+    with pytest.raises(InputError, match="needs a denominator"):
+        law([1, 2])
