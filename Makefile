@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 
-.PHONY: report test lint bench clean
+.PHONY: report test lint bench clean gui
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -23,11 +23,15 @@ test: lint
 	$(BIN)/python -m pytest
 
 lint: $(STAMP)
-	$(BIN)/python -m ruff check derive numeric reports tests benchmarks
+	$(BIN)/python -m ruff check derive numeric reports tests benchmarks gui
 
 bench: $(STAMP)
 	$(BIN)/python -m pytest benchmarks -o python_files='bench_*.py' --benchmark-only \
 		--benchmark-columns=min,median,max,rounds -p no:cacheprovider
+
+# The interactive GUI of thesis Section 5.6 on http://127.0.0.1:5006/ (PORT=... to change).
+gui: $(STAMP)
+	$(BIN)/pidkit gui --port $(or $(PORT),5006)
 
 clean:
 	rm -rf build/report build/gen build/cache build/.report-*
