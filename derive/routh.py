@@ -1,5 +1,5 @@
-"""Routh array (epsilon method, auxiliary polynomial), Krishnamurthi's corollary and the exact
-one-parameter Hurwitz set (thesis Section 5.4, (5.22)-(5.30)).
+"""Routh array (epsilon method, auxiliary polynomial), exact root counts, Krishnamurthi's
+corollary and the exact one-parameter Hurwitz set (thesis Section 5.4, (5.22)-(5.30)).
 
 The thesis writes the cart-inverted-pendulum loop as ``p5 s^5 + ... + p0`` (5.22)-(5.23), builds
 its Routh array (5.24)-(5.25) and applies Krishnamurthi's corollary [161]: the *test function*,
@@ -7,17 +7,23 @@ the first entry of the ``s^1`` row, vanishes exactly when a pair of imaginary ro
 setting it to zero gives the marginal (critical) parameter values (5.26)-(5.30).  The correct
 ``s^1``-row condition is ``p2 Θ Γ − p4 Γ^2 − p0 Θ^2 ≥ 0`` (ERRATA, Chapter 5).
 
-This module is our own: neither SymPy nor python-control has a symbolic Routh array with the
-special-case rules, and none gives the exact parameter set of a one-parameter family.
+This module is our own: SymPy 1.14 (the pinned version) and python-control have no symbolic
+Routh array with the special-case rules (newer SymPy's ``RouthHurwitz`` divides at every entry,
+not fraction-free, and gives no exact root counts when roots lie on the imaginary axis), and
+none gives the exact parameter set of a one-parameter family.
 
 * :func:`routh_array` — the array of a polynomial with symbolic or numeric coefficients.  A zero
   pivot (first entry of a row zero, the row not all zero) is replaced by a positive symbol ε and
   signs are read in the limit ε → 0+ (the sign of the lowest-order term in ε).  An all-zero row
-  is replaced by the derivative of the auxiliary polynomial built from the row above; the
-  polynomial then has roots symmetric about the origin (``symmetric_roots``), possibly on the
-  imaginary axis (``imaginary_axis_roots``: we cannot tell those apart from the array alone, so the
-  flag is raised whenever the rule fires).  "Zero" means *identically* zero as a rational
-  function of the symbols.
+  is replaced by the derivative of the auxiliary polynomial built from the row above
+  (``symmetric_roots``).  "Zero" means *identically* zero as a rational function of the
+  symbols.  The array is built fraction-free (Bareiss-style exact divisions by the pivot two
+  rows up, see :func:`_build`): no polynomial gcd while building, so a quartic in 24 symbols
+  takes well under a second instead of minutes; the entries returned are the standard ones.
+* :func:`root_counts` — exact numbers of right-half-plane, left-half-plane and imaginary-axis
+  roots (with multiplicity) of a polynomial with rational coefficients, also when the epsilon
+  method fails (roots on the imaginary axis or mirrored pairs): ``gcd(p(s), p(-s))`` is split
+  off and counted exactly, the quotient by its array.
 * :func:`critical_values` — Krishnamurthi's corollary: the real roots of the numerator of the
   ``s^1``-row entry, exact (rationals, radicals, ``CRootOf``).
 * :func:`hurwitz_intervals` — the exact set of parameter values for which the polynomial is
@@ -30,11 +36,16 @@ special-case rules, and none gives the exact parameter set of a one-parameter fa
 * :func:`parse_param_poly` — a safe parser for a polynomial in ``s`` with one parameter (the
   restricted parser :mod:`derive.parse` accepts one variable only).
 
+Every sign is decided exactly (rational arithmetic, exact root isolation, SymPy's
+accuracy-tracked ``evalf`` for irrational constants, minimal polynomials for a zero test) or
+refused with :class:`InputError` (:func:`_numeric_sign`); no ``bool()`` of a SymPy relational.
+
 SymPy only.
 """
 
 from __future__ import annotations
 
+import heapq
 import keyword
 import numbers
 import re
@@ -44,6 +55,9 @@ from itertools import pairwise
 from typing import Any
 
 import sympy
+from sympy.core.mul import _mulsort
+from sympy.polys.polyutils import dict_from_expr
+from sympy.polys.rings import PolyRing
 
 from derive.errors import InputError
 from derive.parse import MAX_DEGREE, MAX_TEXT_LENGTH, _Parser, _tokenize
@@ -51,9 +65,11 @@ from derive.parse import MAX_DEGREE, MAX_TEXT_LENGTH, _Parser, _tokenize
 __all__ = [
     "RouthAnalysis",
     "RouthArray",
+    "RootCounts",
     "critical_values",
     "hurwitz_intervals",
     "parse_param_poly",
+    "root_counts",
     "routh_analysis",
     "routh_array",
     "test_function",
@@ -69,8 +85,9 @@ S = sympy.Symbol("s")
 # coefficients
 
 
-def _exact(c: Any) -> sympy.Expr:
-    """A SymPy expression for a coefficient; floats become their exact binary rationals."""
+def _exact(c: Any, real: bool = True) -> sympy.Expr:
+    """A SymPy expression for a coefficient; floats become their exact binary rationals.
+    ``real=False`` skips the test that the value is real (a whole polynomial in ``s``)."""
     if isinstance(c, bool):
         raise InputError("a polynomial coefficient must be a number or an expression, not a bool")
     if isinstance(c, Fraction):
@@ -101,7 +118,7 @@ def _exact(c: Any) -> sympy.Expr:
         expr = expr.xreplace({f: sympy.Rational(f) for f in expr.atoms(sympy.Float)})
     if expr.has(sympy.oo, -sympy.oo, sympy.zoo, sympy.nan):
         raise InputError(f"polynomial coefficients must be finite, got {expr}")
-    if expr.is_real is False or (expr.is_number and not expr.is_extended_real):
+    if real and (expr.is_real is False or (expr.is_number and not expr.is_extended_real)):
         raise InputError(f"polynomial coefficients must be real, got {expr}")
     return expr
 
@@ -118,23 +135,39 @@ def _coefficients(poly: Any, s: sympy.Symbol | None) -> tuple[list[sympy.Expr], 
         s = S if s is None else s
     elif isinstance(poly, sympy.Basic):
         s = S if s is None else s
-        expr = _exact(poly)
+        expr = _exact(poly, real=False)  # each coefficient is checked below
         try:
-            coeffs = sympy.Poly(sympy.expand(expr), s).all_coeffs()
+            terms, _gens = dict_from_expr(expr, gens=(s,))  # expands; no coefficient domain
         except sympy.PolynomialError as exc:
             raise InputError(f"not a polynomial in {s}: {exc}") from None
+        top = max(m for (m,) in terms) if terms else 0
+        coeffs = [terms.get((k,), sympy.Integer(0)) for k in range(top, -1, -1)]
     else:
         raise InputError(f"expected a coefficient list, a Poly or an expression, got {poly!r}")
     coeffs = [_exact(c) for c in coeffs]
     for c in coeffs:
         if s in c.free_symbols:
             raise InputError(f"coefficient {c} depends on {s}")
-    coeffs = [sympy.cancel(c) for c in coeffs]
-    while coeffs and coeffs[0] == 0:
+    coeffs = [_cancel(c) for c in coeffs]
+    while coeffs and (coeffs[0] == 0 or (coeffs[0].is_number and not coeffs[0].is_Rational
+                                         and _numeric_sign(coeffs[0]) == 0)):
         coeffs.pop(0)
     if not coeffs:
         raise InputError("the zero polynomial has no Routh array")
     return coeffs, s
+
+
+def _cancel(c: sympy.Expr) -> sympy.Expr:
+    """``sympy.cancel(c)``: the same result, without the ``factor_terms``/``signsimp`` pass that
+    ``cancel`` makes on an expression first (most of its time on a sum of many terms): the
+    numerator and denominator are cancelled as a pair."""
+    if c.is_Number:
+        return c
+    try:
+        coef, num, den = sympy.cancel(c.as_numer_denom())
+    except sympy.PolynomialError:
+        return sympy.cancel(c)
+    return coef * (num / den)
 
 
 # --------------------------------------------------------------------------------------------
@@ -153,7 +186,13 @@ class RouthArray:
     algorithm (a zero pivot replaced by :data:`EPSILON`, an all-zero row replaced by the
     derivative of the auxiliary polynomial).  ``events`` lists, in order, where a special rule
     was applied: ``{"rule": "epsilon", "power": k}`` or ``{"rule": "auxiliary", "power": k,
-    "auxiliary": "<A(s)>"}`` (``A`` built from the row of ``s^(k+1)``).
+    "auxiliary": "<A(s)>"}`` (``A`` built from the row of ``s^(k+1)``).  ``lowest_terms`` is
+    False when some very large many-symbol entry was left as a fraction-free numerator over its
+    pivot factors (see :data:`GCD_TERMS`); the values are exact either way.
+
+    The first-column sign changes count the right-half-plane roots only when the polynomial has
+    no roots symmetric about the origin (no imaginary-axis roots, no pairs ``r, -r``): there the
+    epsilon method can miscount.  :meth:`root_counts` counts exactly in every case.
     """
 
     coeffs: list[sympy.Expr]
@@ -162,6 +201,7 @@ class RouthArray:
     rows: list[list[sympy.Expr]]
     events: list[dict] = field(default_factory=list)
     auxiliary_polynomials: list[sympy.Expr] = field(default_factory=list)
+    lowest_terms: bool = True
 
     @property
     def degree(self) -> int:
@@ -178,14 +218,22 @@ class RouthArray:
 
     @property
     def symmetric_roots(self) -> bool:
-        """True when an all-zero row occurred: roots symmetric about the origin exist."""
+        """True when an all-zero row occurred (the auxiliary rule): then roots symmetric about
+        the origin exist.  False does not exclude them (a zero pivot can hide them, e.g.
+        ``(s + 1)(s^2 + 1)(s^2 - s + 3)``): :meth:`root_counts` decides exactly."""
         return bool(self.auxiliary_polynomials)
 
     @property
     def imaginary_axis_roots(self) -> bool:
-        """True when the auxiliary-polynomial rule fired: roots symmetric about the origin,
-        possibly on the imaginary axis (the roots of the auxiliary polynomial)."""
-        return self.symmetric_roots
+        """True when the polynomial has a root on the imaginary axis (0 included), decided
+        exactly by :meth:`root_counts`; rational coefficients only (:class:`InputError`
+        otherwise: symbolically it is a condition, not a fact)."""
+        return self.root_counts().imaginary_axis > 0
+
+    def root_counts(self) -> RootCounts:
+        """Exact numbers of roots in the right/left half plane and on the imaginary axis
+        (:func:`root_counts`); rational coefficients only."""
+        return root_counts(self.coeffs, self.s, eps=self.eps)
 
     @property
     def uses_epsilon(self) -> bool:
@@ -226,9 +274,13 @@ class RouthArray:
         return routh_array(coeffs, s=self.s, eps=self.eps)
 
     def sign_changes(self, subs: dict | None = None) -> int:
-        """Number of sign changes in the first column (ε → 0+): the number of right-half-plane
-        roots (roots on the imaginary axis, flagged by the auxiliary rule, are not counted).
-        Numeric coefficients, or a substitution ``subs`` making them numeric."""
+        """Number of sign changes in the first column (ε → 0+).  Numeric coefficients, or a
+        substitution ``subs`` making them numeric.
+
+        This is the number of right-half-plane roots when ``gcd(p(s), p(-s))`` is constant (no
+        roots symmetric about the origin, none on the imaginary axis), not in general: for
+        ``(s + 1)(s^2 + 1)(s^2 - s + 3)`` the epsilon method gives 4 sign changes for 2 such
+        roots.  :meth:`root_counts` is exact for every polynomial."""
         signs = self.first_column_signs(subs)
         if 0 in signs:  # pragma: no cover - pivots are never zero after the rules
             raise InputError("a first-column entry is zero in the limit")
@@ -252,6 +304,7 @@ class RouthArray:
             },
             "events": list(self.events),
             "symmetric_roots": self.symmetric_roots,
+            "lowest_terms": self.lowest_terms,
         }
 
 
@@ -265,45 +318,70 @@ def _symbol(key: Any) -> sympy.Symbol:
 
 
 def _limit_sign(c: sympy.Expr, eps: sympy.Symbol) -> int:
-    """Sign of ``c`` for small ``eps > 0``: the sign of the lowest-order term in ``eps``."""
-    c = sympy.cancel(c)
+    """Sign of ``c`` for small ``eps > 0``: the sign of the lowest-order term in ``eps`` (of
+    numerator and denominator; a coefficient that is zero without being structurally zero, an
+    irrational constant, is skipped)."""
+    c = _cancel(c)
     num, den = sympy.fraction(c)
-    values = []
-    for part in (num, den):
-        if eps in part.free_symbols:
-            part = sympy.Poly(part, eps).terms()[-1][1]  # coefficient of the lowest power
-        values.append(part)
     sign = 1
-    for v in values:
-        if v.free_symbols:
-            raise InputError(f"the sign of {c} depends on {sorted(map(str, v.free_symbols))}")
-        sv = sympy.sign(v)
-        if sv not in (1, -1, 0):
-            sv = _numeric_sign(v)
-        sign *= int(sv)
+    for part in (num, den):
+        coeffs = ([v for _m, v in reversed(sympy.Poly(part, eps).terms())]
+                  if eps in part.free_symbols else [part])
+        part_sign = 0
+        for v in coeffs:  # lowest power of eps first
+            if v.free_symbols:
+                names = sorted(map(str, v.free_symbols))
+                raise InputError(f"the sign of {c} depends on {names}")
+            part_sign = _numeric_sign(v)
+            if part_sign:
+                break
+        sign *= part_sign
     return sign
 
 
 def _numeric_sign(v: sympy.Expr) -> int:
-    """Sign of a constant that ``sympy.sign`` leaves unevaluated (algebraic or transcendental
-    numbers from the ``EX`` domain): decided by ``simplify`` for zero, else by evaluation with
-    growing precision until the value clearly exceeds its error."""
-    if sympy.simplify(v) == 0:
-        return 0
-    for prec in (30, 100, 400, 1600):
-        x = sympy.N(v, prec)
-        if x.is_real is False:
+    """The sign of a real constant, decided exactly or not at all (never ``bool()`` of a
+    relational SymPy cannot decide).
+
+    Rationals directly; otherwise ``evalf`` with ``strict=True`` (SymPy's accuracy tracking: a
+    result is returned only when its requested relative accuracy is reached, so its sign is the
+    sign of ``v``), at up to ``_MAX_DIGITS`` digits of working precision.  A value numerics cannot
+    tell from zero is zero exactly when its minimal polynomial is ``x`` (algebraic numbers);
+    anything else that close to zero raises :class:`InputError`.
+    """
+    v = sympy.sympify(v)
+    if v.is_Rational:
+        return _sign(v)
+    try:
+        x = sympy.N(v, 15, strict=True, maxn=_MAX_DIGITS)
+    except (sympy.polys.polyerrors.PolynomialError, ValueError, TypeError):
+        raise InputError(f"cannot evaluate the number {v}") from None
+    except sympy.core.evalf.PrecisionExhausted:
+        x = None
+    if x is not None:
+        re_part, im_part = x.as_real_imag()
+        if im_part != 0 and (re_part == 0 or abs(im_part) > abs(re_part) * 1e-10):
             raise InputError(f"a first-column entry is not real: {v}")
-        if x != 0 and abs(x) > sympy.Float(10, prec) ** (-(prec // 2)):
-            return 1 if x > 0 else -1
-    raise InputError(f"cannot decide the sign of {v}")
+        if re_part.is_Number and re_part != 0:
+            return 1 if re_part > 0 else -1
+    try:
+        if sympy.minimal_polynomial(v, _X) == _X:
+            return 0
+    except (NotImplementedError, sympy.polys.polyerrors.NotAlgebraic,
+            sympy.polys.polyerrors.PolynomialError):
+        pass
+    raise InputError(f"cannot decide the sign of {v}: it is within 10^-{_MAX_DIGITS} of zero "
+                     "and not provably zero")
+
+
+_MAX_DIGITS = 1000
+_X = sympy.Dummy("x")
 
 
 def _domain(coeffs: list[sympy.Expr], eps: sympy.Symbol | None):
-    """A fraction field containing the coefficients (and ``eps`` if given): fast exact
-    arithmetic; SymPy's expression domain ``EX`` when the coefficients are not rational
-    functions over QQ.  ``eps`` is left out unless a zero pivot needs it: gcds in one variable
-    fewer are much cheaper."""
+    """A fraction field containing the coefficients (and ``eps`` if given): exact arithmetic;
+    SymPy's expression domain ``EX`` when the coefficients are not rational functions over QQ.
+    ``eps`` is left out unless a zero pivot needs it (one variable fewer)."""
     gens = set()
     for c in coeffs:
         gens |= c.free_symbols
@@ -317,6 +395,287 @@ def _domain(coeffs: list[sympy.Expr], eps: sympy.Symbol | None):
     return K, elems
 
 
+class _NotExact(Exception):
+    """An attempted exact polynomial division left a remainder."""
+
+
+def _exact_quotient(a, b):
+    """``a / b`` for elements of a sparse polynomial ring (``sympy.polys.rings``) when ``b``
+    divides ``a``; raises :class:`_NotExact` otherwise (early: at the first remainder term the
+    leading term of ``b`` does not divide).
+
+    Our own: SymPy's ``PolyElement.exquo`` rescans the whole remainder for its leading term at
+    every quotient term (quadratic in the size of ``a``); here the remainder's monomials are kept
+    in a heap (the classical heap division, lex order), so the cost is about
+    ``len(quotient) * len(b)`` dictionary updates.
+    """
+    ring = a.ring
+    if not b:
+        raise ZeroDivisionError("polynomial division by zero")
+    if not a:
+        return ring.zero
+    dom = ring.domain
+    lead = b.leading_expv()
+    lc = b[lead]
+    tail = [(m, c) for m, c in b.items() if m != lead]
+    rem = dict(a)
+    heap = [tuple(-e for e in m) for m in rem]
+    heapq.heapify(heap)
+    quot = {}
+    while heap:
+        m = tuple(-e for e in heapq.heappop(heap))
+        c = rem.pop(m, None)
+        if not c:  # a stale heap entry (cancelled, or already taken)
+            continue
+        qm = tuple(x - y for x, y in zip(m, lead, strict=True))
+        if min(qm, default=0) < 0:
+            raise _NotExact
+        try:
+            qc = dom.exquo(c, lc)
+        except sympy.polys.polyerrors.ExactQuotientFailed:
+            raise _NotExact from None
+        quot[qm] = qc
+        for tm, tc in tail:
+            t = tuple(x + y for x, y in zip(qm, tm, strict=True))
+            v = rem.get(t)
+            if v is None:
+                rem[t] = -qc * tc
+                heapq.heappush(heap, tuple(-e for e in t))
+            else:
+                v -= qc * tc
+                if v:
+                    rem[t] = v
+                else:
+                    del rem[t]
+    return ring.from_dict(quot)
+
+
+GCD_TERMS = 10_000
+"""An entry ``num/den`` of a symbolic array (three or more symbols) is reduced to lowest terms by
+a polynomial gcd only while ``len(num) * len(den) <= GCD_TERMS`` (multivariate gcds of large
+polynomials are what made many-symbol arrays take minutes); larger entries keep the fraction-free
+numerator over the known pivot factors, cancelled only by exact division
+(:attr:`RouthArray.lowest_terms` is then False).  One or two symbols are always reduced."""
+
+
+class _Arithmetic:
+    """Exact arithmetic of the fraction-free array (see :func:`_build`): integer polynomials in
+    the coefficients' symbols (``ZZ[x, ...]``, exact division by :func:`_exact_quotient`), or
+    SymPy's expression domain ``EX`` (a field: exact division is division)."""
+
+    def __init__(self, K, elems):
+        self.K = K
+        if not (K.is_FractionField or K.is_QQ):  # EX
+            self.ring = None
+            self.zero, self.one = K.zero, K.one
+            self.rows0 = elems
+            self.scale = K.one
+            return
+        gens = list(K.symbols) if K.is_FractionField else [sympy.Dummy("c")]
+        self.gens = gens
+        self.ring = PolyRing(gens, sympy.ZZ, sympy.polys.orderings.lex)
+        self.qq_ring = PolyRing(gens, sympy.QQ, sympy.polys.orderings.lex)
+        self.zero, self.one = self.ring.zero, self.ring.one
+        self.known: dict[int, tuple] = {}
+        nums, dens = [], []
+        for e in elems:  # e = num/den over QQ -> integer polynomials times a rational
+            if K.is_QQ:
+                n, d = self.ring(int(e.numerator)), self.ring(int(e.denominator))
+            else:
+                cn, n = e.numer.clear_denoms()
+                cd, d = e.denom.clear_denoms()
+                n = n.set_ring(self.ring) * int(cd)
+                d = d.set_ring(self.ring) * int(cn)
+            nums.append(n)
+            dens.append(d)
+        common = self.one
+        seen = []
+        for d in dens:
+            if d == self.one or any(d == x for x in seen):
+                continue
+            seen.append(d)
+            common = common.lcm(d) if common != self.one else d
+        self.rows0 = [n * _exact_quotient(common, d) for n, d in zip(nums, dens, strict=True)]
+        self.scale = common  # coefficient c_k = rows0[k] / scale
+
+    def is_zero(self, a) -> bool:
+        if self.ring is not None:
+            return not a
+        return _ex_is_zero(self.K, a)
+
+    def cross(self, x0, y1, y0, x1, div):
+        """``(x0*y1 - y0*x1) / div``, exact; a product is divided through one of its factors
+        when the other term vanishes (the last entry of every row): far smaller operands."""
+        if self.ring is None:
+            x = x0 * y1 - y0 * x1
+            return x if div == self.one else self.K.quo(x, div)
+        if not x1 or not y1:
+            a, b = (x0, y1) if not x1 else (-y0, x1)
+            if not a or not b:
+                return self.zero
+            if div == self.one:
+                return self._product(a, b)
+            for u, v in ((b, a), (a, b)):
+                try:
+                    return self._product(_exact_quotient(u, div), v)
+                except _NotExact:
+                    pass
+            return _exact_quotient(a * b, div)
+        x = x0 * y1 - y0 * x1
+        return x if div == self.one else _exact_quotient(x, div)
+
+    def _product(self, u, v):
+        """``u * v``, remembering the factors: :meth:`entry` cancels a factor that is also a
+        pivot factor of the denominator by identity, with no division at all."""
+        x = u * v
+        self.known[id(x)] = (x, u, v)
+        return x
+
+    def _cancel_known(self, num, factors: list) -> tuple[Any, list]:
+        """Cancel the factors of ``num`` known from :meth:`_product` against ``factors``."""
+        factors = list(factors)
+        while True:
+            rec = self.known.get(id(num))
+            if rec is None or rec[0] is not num:
+                return num, factors
+            _x, u, v = rec
+            for k, f in enumerate(factors):
+                if f is u or f is v:
+                    num = v if f is u else u
+                    del factors[k]
+                    break
+            else:
+                return num, factors
+
+    def entry(self, num, factors) -> tuple[sympy.Expr, bool, int]:
+        """``num / prod(factors)`` as a SymPy expression, whether it is in lowest terms, and its
+        size (terms of numerator and denominator; 0 for ``EX``).
+
+        In lowest terms by a gcd while small (:data:`GCD_TERMS`); a large entry keeps its
+        denominator as the product of the pivot factors that do not divide the numerator
+        exactly (no multivariate gcd of large polynomials)."""
+        K = self.K
+        if self.ring is None:
+            den = K.one
+            for f in factors:
+                den = den * f
+            return K.to_sympy(K.quo(num, den)), True, 0
+        if not num:
+            return sympy.Integer(0), True, 0
+        num, factors = self._cancel_known(num, factors)
+        den = self.one
+        for f in factors:
+            den = den * f
+        if K.is_QQ:
+            return sympy.Rational(int(num.LC), int(den.LC)), True, 2
+        if len(self.gens) <= 2 or len(num) * len(den) <= GCD_TERMS:
+            return self._reduced(num, den)
+        rest = []
+        for f in factors:  # cancel the known factors, by exact division
+            try:
+                num = _exact_quotient(num, f)
+            except _NotExact:
+                rest.append(f)
+        den = self.one
+        for f in rest:
+            den = den * f
+        if len(num) * len(den) <= GCD_TERMS:
+            return self._reduced(num, den)
+        const = 1
+        polys = []
+        for f in rest:
+            if f.is_ground:
+                const *= int(f.LC)
+            else:
+                polys.append(f)
+        g = sympy.igcd(int(num.content()), const)
+        num, const = num.quo_ground(g), const // g
+        if const < 0:
+            num, const = -num, -const
+        expr = _ring_expr(num) / (const * sympy.Mul(*(_ring_expr(f) for f in polys)))
+        return expr, False, len(num) + sum(len(f) for f in polys)
+
+    def _reduced(self, num, den) -> tuple[sympy.Expr, bool, int]:
+        x = self.K.field.new(num.set_ring(self.qq_ring), den.set_ring(self.qq_ring))
+        return self.K.to_sympy(x), True, len(x.numer) + len(x.denom)
+
+
+def _ring_expr(p) -> sympy.Expr:
+    """``p.as_expr()`` for an element of an integer polynomial ring: the same expression
+    (``==``, same hash, same ``args``), built faster for large polynomials.
+
+    ``Mul`` and ``Add`` sort their arguments with SymPy's comparison ``Basic.compare``
+    (``_mulsort``/``_addsort``), one Python-level comparison at a time.  Here the few distinct
+    objects that occur as arguments (the coefficients, the powers ``x^a``) and the few classes
+    are ranked once with that same comparison, and a monomial ``c x^a y^b ...`` and the sum are
+    assembled in that order: ``Basic.compare`` orders by class, then by the number of arguments,
+    then argument by argument, which the rank tuples reproduce.  Tested against ``as_expr``
+    (tests/test_routh_axis.py)."""
+    gens = p.ring.symbols
+    to_sympy = p.ring.domain.to_sympy
+    powers: dict[tuple[int, int], sympy.Expr] = {}
+    coeffs: dict[Any, sympy.Expr] = {}
+    for monom, c in p.items():
+        for k, e in enumerate(monom):
+            if e and (k, e) not in powers:
+                powers[(k, e)] = gens[k] if e == 1 else sympy.Pow(gens[k], e)
+        if c not in coeffs:
+            coeffs[c] = to_sympy(c)
+    atoms = list({*powers.values(), *coeffs.values()})
+    _mulsort(atoms)  # one sort by Basic.compare
+    rank = {a: r for r, a in enumerate(atoms)}
+    numbers, terms = [], []
+    for monom, c in p.items():
+        factors = sorted((powers[(k, e)] for k, e in enumerate(monom) if e), key=rank.__getitem__)
+        coeff = coeffs[c]
+        if not factors:
+            numbers.append(coeff)
+        elif coeff == 1:
+            terms.append(factors[0] if len(factors) == 1 else sympy.Mul._from_args(factors, True))
+        else:
+            terms.append(sympy.Mul._from_args([coeff, *factors], True))
+    if not terms:
+        return numbers[0] if numbers else sympy.Integer(0)
+    if not numbers and len(terms) == 1:
+        return terms[0]
+    classes = {}
+    for t in terms:
+        classes.setdefault(type(t), t)
+    representatives = list(classes.values())
+    _mulsort(representatives)  # terms of different classes: ordered by class alone
+    class_rank = {type(t): r for r, t in enumerate(representatives)}
+
+    def key(t):
+        if type(t) is sympy.Mul:
+            return (class_rank[sympy.Mul], len(t.args), tuple(rank[a] for a in t.args))
+        return (class_rank[type(t)], 1, (rank[t],))
+
+    terms.sort(key=key)
+    return sympy.Add._from_args(numbers + terms, True)
+
+
+def _ex_is_zero(K, a) -> bool:
+    """Zero test for the expression domain: structural after SymPy's normalisation; for a
+    number (no symbols), decided exactly for algebraic numbers (minimal polynomial) and by
+    :func:`_numeric_sign` otherwise."""
+    if K.is_zero(a):
+        return True
+    expr = K.to_sympy(a)
+    if expr.free_symbols:
+        return False
+    return _numeric_sign(expr) == 0
+
+
+FACTOR_TERMS = 2000
+"""An entry is displayed with its common factors pulled out (``sympy.factor_terms``: cosmetic,
+and slow on large many-symbol sums) while its number of terms (numerator plus denominator) times
+the number of symbols is at most this."""
+
+
+def _display(expr: sympy.Expr, cost: int) -> sympy.Expr:
+    return sympy.factor_terms(expr) if cost <= FACTOR_TERMS else expr
+
+
 class _NeedEpsilon(Exception):
     """A zero pivot occurred while building the array without ε."""
 
@@ -326,11 +685,14 @@ def routh_array(poly: Any, s: sympy.Symbol | None = None,
     """The Routh array of ``poly`` (coefficients highest power first, a ``Poly`` or an
     expression in ``s``), rows ``s^n .. s^0`` (thesis (5.24)).
 
-    Each new entry is ``b_j = (r1[0]*r2[j+1] - r2[0]*r1[j+1]) / r1[0]`` from the two rows above
-    (``r2`` the older).  Special cases: a zero pivot in a row that is not all zero becomes
-    ``eps`` (the epsilon method); an all-zero row of ``s^k`` becomes the coefficients of
-    ``dA/ds`` with ``A(s)`` the auxiliary polynomial of the row of ``s^(k+1)``.  Entries are
-    exact: rational functions of the coefficients' symbols (and ``eps``), kept reduced.
+    The entries are those of the standard array: ``b_j = (r1[0]*r2[j+1] - r2[0]*r1[j+1]) /
+    r1[0]`` from the two rows above (``r2`` the older).  Special cases: a zero pivot in a row
+    that is not all zero becomes ``eps`` (the epsilon method); an all-zero row of ``s^k``
+    becomes the coefficients of ``dA/ds`` with ``A(s)`` the auxiliary polynomial of the row of
+    ``s^(k+1)``.  Entries are exact rational functions of the coefficients' symbols (and
+    ``eps``), in lowest terms unless :attr:`RouthArray.lowest_terms` is False (very large
+    many-symbol entries, see :data:`GCD_TERMS`).  They are computed fraction-free
+    (:func:`_build`), so a table in many symbols needs no gcd while it is built.
     """
     coeffs, s = _coefficients(poly, s)
     try:
@@ -341,48 +703,107 @@ def routh_array(poly: Any, s: sympy.Symbol | None = None,
 
 def _build(coeffs: list[sympy.Expr], s: sympy.Symbol, eps: sympy.Symbol,
            use_eps: bool) -> RouthArray:
+    """The array, fraction-free.
+
+    Row ``i`` is kept as a polynomial row ``F_i`` and a tuple of scale factors ``d_i`` with
+    ``r_i = F_i / prod(d_i)`` the standard row.  From ``r_{i+1}[j] = r_{i-1}[j+1] -
+    r_{i-1}[0] r_i[j+1] / r_i[0]``::
+
+        F_{i+1}[j] = (F_i[0] F_{i-1}[j+1] - F_{i-1}[0] F_i[j+1]) / E,
+        d_{i+1}    =  d_{i-1} * F_i[0] / E,
+
+    and the division by ``E = F_{i-2}[0]`` is exact (Sylvester's identity, as in Bareiss's
+    fraction-free elimination: the ``F`` are minors of the Hurwitz matrix, ``F_i[0] = Δ_i``,
+    the Hurwitz determinants, and ``d_i = c Δ_{i-1}`` with ``c`` the coefficients' common
+    denominator; so ``r_i[0] = Δ_i / Δ_{i-1}``, the first column is the standard one, not the
+    fraction-free ``Δ_i``).  The first two rows of a chain, and the two rows after a special
+    rule (the rule changes a row, and the chain restarts from it), use ``E = 1``.
+    """
     n = len(coeffs) - 1
     K, elems = _domain(coeffs, eps if use_eps else None)
+    ar = _Arithmetic(K, elems)
     width = n // 2 + 1
-    first = elems[0::2] + [K.zero] * (width - len(elems[0::2]))
-    second = elems[1::2] + [K.zero] * (width - len(elems[1::2]))
-    rows_k = [first]
-    events: list[dict] = []
-    aux: list[sympy.Expr] = []
+    base = ar.rows0
+    F = [base[0::2] + [ar.zero] * (width - len(base[0::2])),
+         base[1::2] + [ar.zero] * (width - len(base[1::2]))]
+    d: list[tuple] = [(ar.scale,), (ar.scale,)]
+    special: list[tuple] = []  # (row index, rule) in order
+    start = 0  # the first row of the current fraction-free chain
+    eps_el = None
+    if use_eps:
+        eps_el = ar.ring.gens[-1] if ar.ring is not None else K.from_sympy(eps)
     for i in range(1, n + 1):
-        power = n - i
-        row = second
         if i >= 2:
-            r2, r1 = rows_k[i - 2], rows_k[i - 1]
-            piv = r1[0]
-            row = [
-                (piv * r2[j + 1] - r2[0] * r1[j + 1]) / piv if j + 1 < width else K.zero
-                for j in range(width)
-            ]
-        if all(K.is_zero(x) for x in row):
-            # auxiliary polynomial from the row of s^(power+1): A = sum r[j] s^(power+1-2j)
-            above = rows_k[i - 1]
-            k = power + 1
-            a_expr = sympy.Add(*(
-                K.to_sympy(above[j]) * s ** (k - 2 * j) for j in range(width) if k - 2 * j >= 0
-            ))
-            aux.append(a_expr)
-            row = [above[j] * K.convert(k - 2 * j) if k - 2 * j > 0 else K.zero
-                   for j in range(width)]
-            events.append({"rule": "auxiliary", "power": power, "auxiliary": str(a_expr)})
-        if K.is_zero(row[0]):
+            r2, r1 = F[i - 2], F[i - 1]
+            if i - 3 >= start + 1:
+                div = F[i - 3][0]
+                scale = d[i - 2][:-1] + (r1[0],)  # d[i-2] ends with F[i-3][0] = div
+            else:
+                div = ar.one
+                scale = d[i - 2] + (r1[0],)
+            row = [ar.cross(r1[0], r2[j + 1], r2[0], r1[j + 1], div) if j + 1 < width
+                   else ar.zero for j in range(width)]
+            F.append(row)
+            d.append(scale)
+        row = F[i]
+        power = n - i
+        if all(ar.is_zero(x) for x in row):
+            k = power + 1  # A(s) from the row of s^(power+1); the new row is dA/ds
+            F[i] = row = [F[i - 1][j] * (k - 2 * j) if k - 2 * j > 0 else ar.zero
+                          for j in range(width)]
+            d[i] = d[i - 1]
+            special.append((i, "auxiliary"))
+            start = i - 1
+        if ar.is_zero(row[0]):
             if not use_eps:
                 raise _NeedEpsilon
-            row = [K.from_sympy(eps)] + row[1:]
-            events.append({"rule": "epsilon", "power": power})
-        rows_k.append(row)
-    rows = []
-    for i, r in enumerate(rows_k):
+            pivot = eps_el
+            for f in d[i]:
+                pivot = pivot * f
+            F[i] = [pivot] + row[1:]
+            special.append((i, "epsilon"))
+            start = i - 1
+    # the standard entries r_i[j] = F_i[j] / prod(d_i)
+    lowest = True
+    std: list[list] = []
+    sizes: list[list[int]] = []
+    changed = {i for i, _rule in special}
+    for i in range(n + 1):
+        out, size = [], []
+        for j in range(width):
+            if i < 2 and i not in changed:  # the coefficients themselves, already reduced
+                k = i + 2 * j
+                x = K.to_sympy(elems[k]) if k <= n else sympy.Integer(0)
+                terms = (len(elems[k].numer) + len(elems[k].denom)
+                         if K.is_FractionField and k <= n else 2)
+            else:
+                x, reduced, terms = ar.entry(F[i][j], d[i])
+                lowest = lowest and reduced
+            out.append(x)
+            size.append(terms)
+        std.append(out)
+        sizes.append(size)
+    events: list[dict] = []
+    aux: list[sympy.Expr] = []
+    for i, rule in special:
         power = n - i
-        used = power // 2 + 1
-        rows.append([sympy.factor_terms(K.to_sympy(x)) for x in r[:used]])
+        if rule == "auxiliary":
+            above, k = std[i - 1], power + 1
+            a_expr = sympy.Add(*(
+                above[j] * s ** (k - 2 * j) for j in range(width) if k - 2 * j >= 0
+            ))
+            aux.append(a_expr)
+            events.append({"rule": "auxiliary", "power": power, "auxiliary": str(a_expr)})
+        else:
+            events.append({"rule": "epsilon", "power": power})
+    rows = []
+    ngens = len(K.symbols) if K.is_FractionField else 1
+    for i, r in enumerate(std):
+        used = (n - i) // 2 + 1
+        rows.append([_display(x, terms * ngens)
+                     for x, terms in zip(r[:used], sizes[i][:used], strict=True)])
     return RouthArray(coeffs=coeffs, s=s, eps=eps, rows=rows, events=events,
-                      auxiliary_polynomials=aux)
+                      auxiliary_polynomials=aux, lowest_terms=lowest)
 
 
 def test_function(poly: Any, s: sympy.Symbol | None = None) -> sympy.Expr:
@@ -391,6 +812,130 @@ def test_function(poly: Any, s: sympy.Symbol | None = None) -> sympy.Expr:
 
 
 test_function.__test__ = False  # not a pytest test
+
+
+# --------------------------------------------------------------------------------------------
+# exact root counts: split off gcd(p(s), p(-s))
+
+
+@dataclass
+class RootCounts:
+    """Where the roots of a polynomial ``p`` with rational coefficients lie, with multiplicity:
+    ``rhp + lhp + imaginary_axis == degree`` (0 counts as on the imaginary axis).
+
+    ``common_factor`` is ``g = gcd(p(s), p(-s))`` (monic; ``1`` when there is none), the factor
+    carrying every root ``r`` whose mirror ``-r`` is a root too: imaginary-axis roots, real
+    pairs ``±a``, complex quadruples.  ``common_factor_roots`` is its split
+    (``{"rhp", "lhp", "imaginary_axis"}``).  ``reduced`` is the Routh array of ``q = p / g``,
+    whose sign changes count the right-half-plane roots of ``q``.  ``rules`` lists what was
+    applied, in order: ``{"rule": "common factor", ...}`` when ``g`` is not constant, then
+    ``{"rule": "epsilon", "row": "s^k", "table": "reduced"}`` for each zero pivot of the reduced
+    array.  ``array_sign_changes`` is the sign-change count of ``p``'s own array (ε → 0+), which
+    differs from ``rhp`` exactly when the epsilon method fails on ``p``.
+    """
+
+    rhp: int
+    lhp: int
+    imaginary_axis: int
+    common_factor: sympy.Expr
+    common_factor_roots: dict
+    reduced: RouthArray
+    rules: list[dict]
+    array_sign_changes: int | None = None
+
+    @property
+    def degree(self) -> int:
+        return self.rhp + self.lhp + self.imaginary_axis
+
+    def to_json(self) -> dict:
+        return {
+            "rhp": self.rhp,
+            "lhp": self.lhp,
+            "imaginary_axis": self.imaginary_axis,
+            "common_factor": str(self.common_factor),
+            "common_factor_roots": dict(self.common_factor_roots),
+            "reduced_polynomial": str(sympy.Poly(self.reduced.coeffs, self.reduced.s).as_expr()),
+            "reduced_first_column": [str(c) for c in self.reduced.first_column],
+            "reduced_rows": {
+                _power_label(k): [str(c) for c in r]
+                for k, r in zip(self.reduced.powers, self.reduced.rows, strict=True)
+            },
+            "rules": [dict(r) for r in self.rules],
+            "array_sign_changes": self.array_sign_changes,
+        }
+
+
+def root_counts(poly: Any, s: sympy.Symbol | None = None, *,
+                eps: sympy.Symbol = EPSILON) -> RootCounts:
+    """Exact numbers of right-half-plane, left-half-plane and imaginary-axis roots of ``poly``
+    (rational coefficients), with multiplicity.
+
+    The epsilon method is not valid when the polynomial has roots on the imaginary axis or
+    pairs ``r, -r``: ``(s + 1)(s^2 + 1)(s^2 - s + 3)`` has a zero pivot (no zero row) and its
+    epsilon array has 4 sign changes for 2 right-half-plane roots.  So, exactly over QQ:
+
+    1. ``g = gcd(p(s), p(-s))``; its roots are the roots ``r`` of ``p`` with ``-r`` a root too
+       (multiplicity ``min(m(r), m(-r))``), so ``g(-s) = ±g(s)`` and ``g = s^k h(s^2)`` with
+       ``h(0) != 0``.  A root ``x`` of ``h`` gives ``s = ±sqrt(x)``: both on the imaginary axis
+       when ``x < 0``, one in each half plane otherwise.  So ``g`` has
+       ``k + 2·#{negative real roots of h}`` imaginary-axis roots (Sturm counts on the
+       square-free factors of ``h``, times their multiplicities) and the rest split equally.
+    2. ``q = p / g`` has no root ``r`` with ``-r`` a root (none on the axis): its array has no
+       zero row, and a zero pivot is a perturbation that moves no root across the axis, so the
+       epsilon method counts its right-half-plane roots correctly (the sign changes).
+    """
+    coeffs, s = _coefficients(poly, s)
+    bad = [c for c in coeffs if not c.is_Rational]
+    if bad:
+        if any(c.free_symbols for c in bad):
+            names = sorted({str(x) for c in bad for x in c.free_symbols})
+            raise InputError(f"root counts need numeric coefficients; the polynomial depends on "
+                             f"{', '.join(names)} (substitute values first)")
+        raise InputError(f"exact root counts need rational coefficients, got {bad[0]}")
+    n = len(coeffs) - 1
+    p = sympy.Poly(coeffs, s, domain=sympy.QQ)
+    mirrored = sympy.Poly([c * (-1) ** (n - i) for i, c in enumerate(coeffs)], s,
+                          domain=sympy.QQ)  # p(-s)
+    g = p.gcd(mirrored).monic()
+    q = p.exquo(g)
+    reduced = routh_array(q.all_coeffs(), s, eps)
+    if reduced.auxiliary_polynomials:  # pragma: no cover - q has no mirrored roots
+        raise RuntimeError(f"the reduced polynomial {q.as_expr()} has a zero row")
+    q_rhp = reduced.sign_changes()
+    # g = s^k h(s^2)
+    low = g.all_coeffs()[::-1]
+    k = next(i for i, c in enumerate(low) if c != 0)
+    rest = low[k:]
+    if any(c != 0 for c in rest[1::2]):  # pragma: no cover - g is even or odd
+        raise RuntimeError(f"gcd(p(s), p(-s)) = {g.as_expr()} is neither even nor odd")
+    h = sympy.Poly(rest[0::2][::-1], _X, domain=sympy.QQ)
+    negative = 0
+    if h.degree() > 0:
+        for f, mult in h.sqf_list()[1]:
+            negative += int(mult) * int(f.count_roots(None, 0))  # h(0) != 0: roots x < 0
+    g_axis = k + 2 * negative
+    g_half = (g.degree() - g_axis) // 2
+    rules: list[dict] = []
+    if g.degree() > 0:
+        rules.append({
+            "rule": "common factor",
+            "factor": str(g.as_expr()),
+            "note": "gcd(p(s), p(-s)) split off: roots symmetric about the origin, counted "
+                    "exactly (s^2 = x, real roots x < 0 of the even part by Sturm)",
+        })
+    rules += [{"rule": e["rule"], "row": _power_label(e["power"]), "table": "reduced"}
+              for e in reduced.events]
+    own = reduced if g.degree() == 0 else routh_array(coeffs, s, eps)
+    return RootCounts(
+        rhp=q_rhp + g_half,
+        lhp=q.degree() - q_rhp + g_half,
+        imaginary_axis=g_axis,
+        common_factor=g.as_expr(),
+        common_factor_roots={"rhp": g_half, "lhp": g_half, "imaginary_axis": g_axis},
+        reduced=reduced,
+        rules=rules,
+        array_sign_changes=own.sign_changes(),
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -467,13 +1012,27 @@ class _Root:
 
     @property
     def exact(self) -> sympy.Expr:
+        """The root as an exact number: a rational, a quadratic surd, or a ``CRootOf``.
+
+        ``index`` is the root's rank among the real roots of ``factor`` (``Poly.intervals`` is
+        sorted), which is also ``CRootOf``'s numbering; a quadratic's two real roots are told
+        apart by the sign of their surd part, exactly (no comparison with the interval ends,
+        which SymPy cannot always decide for huge or tiny coefficients)."""
         if self.lo == self.hi:
             return self.lo
-        if self.factor.degree() <= 2:  # radicals: pick the root inside the isolating interval
-            for r in sympy.roots(self.factor, multiple=True):
-                if r.is_real and self.lo <= r <= self.hi:
+        f = self.factor
+        if f.degree() == 1:
+            a, b = f.all_coeffs()
+            return -b / a
+        if f.degree() == 2:  # radicals: -b/(2a) + w with w = +-sqrt(disc)/(2a)
+            a, b, _c = f.all_coeffs()
+            centre = -b / (2 * a)
+            for r in sympy.roots(f, multiple=True):
+                w = sympy.expand(r - centre)
+                if _numeric_sign(w) == (1 if self.index == 1 else -1):
                     return sympy.radsimp(r)
-        return sympy.CRootOf(self.factor.as_expr(), self.factor.gens[0], self.index)
+            raise RuntimeError(f"no real root of {f} of index {self.index}")  # pragma: no cover
+        return sympy.CRootOf(f.as_expr(), f.gens[0], self.index)
 
 
 def _sorted_roots(factors: list[sympy.Poly]) -> list[_Root]:

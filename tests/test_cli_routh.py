@@ -33,6 +33,7 @@ def test_k_family_json(capsys):
     assert j["stable_intervals_exact"] == [["0", "6"]]
     assert j["critical_values"] == [6.0] and j["critical_values_exact"] == ["6"]
     assert j["events"] == [] and j["param"] == "K" and j["degree"] == 3
+    assert j["root_counts"] is None and j["lowest_terms"] is True  # counts need numbers
     expected = [1, 3, 2 - K / 3, K]
     assert len(j["first_column"]) == 4
     for text, want in zip(j["first_column"], expected, strict=True):
@@ -76,6 +77,10 @@ def test_special_rules_reported(capsys):
     assert j["events"] == [{"rule": "epsilon", "power": 3}]
     assert j["stable_intervals"] == []
     assert "epsilon" in j["first_column"][2]
+    rc = j["root_counts"]  # no K left: exact counts (the epsilon method is valid here)
+    assert (rc["rhp"], rc["lhp"], rc["imaginary_axis"]) == (2, 3, 0)
+    assert rc["common_factor"] == "1" and rc["array_sign_changes"] == 2
+    assert rc["rules"] == [{"rule": "epsilon", "row": "s^3", "table": "reduced"}]
     status, out, _ = run(["(s^2 + 1)*(s + K)", "--param", "K"], capsys)
     assert status == 0
     assert "auxiliary polynomial" in out and "Hurwitz for no value of K" in out

@@ -11,7 +11,16 @@ infinite end; floats), ``stable_intervals_exact`` (the ends as SymPy text), ``cr
 (Krishnamurthi: the real roots of the ``s^1``-row entry; floats) and ``critical_values_exact``,
 ``first_column`` (SymPy-parsable text, ``s^n`` first), ``rows`` ({"s^k": [...]}), ``events``
 (where the epsilon or auxiliary-polynomial rule was used), ``degree_drop`` (values of ``P`` where
-the leading coefficient vanishes), ``param``, ``degree``, ``polynomial``.  Limits: degree <=
+the leading coefficient vanishes), ``param``, ``degree``, ``polynomial``, ``lowest_terms``.
+``root_counts``: ``null`` when POLY depends on ``P``; for a numeric POLY the exact numbers of
+roots (with multiplicity) ``rhp``, ``lhp``, ``imaginary_axis`` (summing to the degree) from
+:func:`derive.routh.root_counts`: the factor ``gcd(p(s), p(-s))`` (``common_factor``, its roots
+symmetric about the origin, counted exactly, ``common_factor_roots``) is split off and the
+Routh array of the quotient (``reduced_polynomial``, ``reduced_rows``,
+``reduced_first_column``) counts the rest; ``rules`` says which rule was applied where
+(``{"rule": "common factor", "factor": ...}``, ``{"rule": "epsilon", "row": "s^k", "table":
+"reduced"}``), ``array_sign_changes`` is the sign-change count of POLY's own array (the epsilon
+method alone, wrong when POLY has roots on the imaginary axis).  Limits: degree <=
 ``MAX_CLI_DEGREE`` in ``s`` and <= ``MAX_CLI_PARAM_DEGREE`` in ``P``.
 """
 
@@ -66,7 +75,7 @@ def _text(x) -> str | None:
 
 
 def run(args) -> dict:
-    from derive.routh import parse_param_poly, routh_analysis
+    from derive.routh import parse_param_poly, root_counts, routh_analysis
 
     if args.param == "s":
         raise InputError("--param: the parameter name must differ from the variable 's'")
@@ -76,6 +85,8 @@ def run(args) -> dict:
     )
     res = routh_analysis(coeffs, p, s)
     arr = res.array
+    numeric = not any(c.free_symbols for c in arr.coeffs)
+    counts = root_counts(arr.coeffs, s).to_json() if numeric else None
     return {
         "param": str(p),
         "degree": arr.degree,
@@ -88,6 +99,8 @@ def run(args) -> dict:
         "first_column": [str(c) for c in arr.first_column],
         "rows": {f"s^{k}": [str(c) for c in r] for k, r in zip(arr.powers, arr.rows, strict=True)},
         "events": list(arr.events),
+        "lowest_terms": arr.lowest_terms,
+        "root_counts": counts,
     }
 
 
@@ -129,6 +142,17 @@ def format_text(result: dict) -> str:
         else:
             lines.append(f"  s^{e['power']}: zero row; auxiliary polynomial {e['auxiliary']} "
                          "(roots symmetric about the origin)")
+    counts = result.get("root_counts")
+    if counts is not None:
+        lines.append(f"  Roots: {counts['rhp']} in the right half plane, {counts['lhp']} in the "
+                     f"left, {counts['imaginary_axis']} on the imaginary axis (with multiplicity)")
+        for r in counts["rules"]:
+            if r["rule"] == "common factor":
+                lines.append(f"    gcd(p(s), p(-s)) = {r['factor']} split off (roots symmetric "
+                             "about the origin, counted exactly)")
+            else:
+                lines.append(f"    reduced polynomial {counts['reduced_polynomial']}: {r['rule']} "
+                             f"at {r['row']}")
     crit = ", ".join(f"{v:.10g}" for v in result["critical_values"]) or "none"
     lines.append(f"  Krishnamurthi critical values (s^1 row = 0): {crit}")
     if result["stable_intervals"]:
