@@ -2,6 +2,7 @@
 
     pidkit plant new NAME [--out FILE] [--force] [--json]
     pidkit plant analyse FILE [--no-cache] [--json]
+    pidkit plant report FILE --out DIR [--no-cache] [--json]
 
 ``new`` writes ``NAME.toml`` (or ``--out FILE``; an existing file is kept unless ``--force``):
 a commented template that itself analyses cleanly.  ``analyse`` reads the plant file
@@ -11,7 +12,9 @@ rule_reason, stable, closed_loop_poles, ...}, ``loop_polynomial``, ``bounds`` {n
 {stable_intervals (``null`` for an infinite end), critical_values, ...}}, ``kharitonov``
 {coefficient_intervals (constant term first), stable, box_stable, ...}, ``sbl``,
 ``adaptive_law``, ``specs`` (step specs, indices (2.32), margins), ``cross_checks`` [{id,
-symbolic, numeric, tolerance, agree, note}] and ``cross_checks_agree``.
+symbolic, numeric, tolerance, agree, note}] and ``cross_checks_agree``.  ``report`` writes
+the plant's report into ``DIR/report`` as ``pidkit build --out DIR`` writes the thesis's
+(:mod:`reports.plant_report`: figures, tables, pages and a ledger of the cross-checks).
 
 Cache.  The result is stored under ``$PIDKIT_CACHE_DIR/plant`` (default: the user's cache
 folder, ``platformdirs.user_cache_dir("pidkit")/plant``) keyed by the sha256 of the file's
@@ -78,9 +81,10 @@ bounds = ["m"]        # Routh/Krishnamurthi stability intervals of these paramet
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
-        NAME, help="your own plant: plant new NAME | plant analyse FILE",
+        NAME, help="your own plant: plant new NAME | plant analyse FILE | plant report FILE "
+                   "--out DIR",
         description="Plant files (TOML): a transfer function in named parameters with nominal "
-                    "values and intervals; write a template or analyse one end to end.",
+                    "values and intervals; write a template, analyse one, or build its report.",
     )
     sub = p.add_subparsers(dest="plant_command", metavar="SUBCOMMAND", parser_class=type(p))
     new = sub.add_parser("new", help="write a commented template plant file NAME.toml",
@@ -97,16 +101,30 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     an.add_argument("file", metavar="FILE", help="the plant file (TOML)")
     an.add_argument("--no-cache", action="store_true",
                     help="recompute (and refresh the cached result)")
-    for parser in (new, an):
+    rep = sub.add_parser(
+        "report", help="the plant's report (figures, tables, a ledger of the cross-checks)",
+        description="Build the report of a plant file with the thesis report's pipeline: "
+                    "designs and step responses, SBL region, Routh bound sweeps, Kharitonov "
+                    "value set and box check, an adaptive run against the fixed-sum baseline, "
+                    "and a ledger whose entries are the cross-checks.")
+    rep.add_argument("file", metavar="FILE", help="the plant file (TOML)")
+    rep.add_argument("--out", metavar="DIR", required=True,
+                     help="output folder: the report goes to DIR/report (built aside and moved "
+                          "into place; a DIR/report that is not a plant report is never "
+                          "replaced), the figure cache to DIR/cache")
+    rep.add_argument("--no-cache", action="store_true",
+                     help="recompute the analysis and the figures (and refresh the caches)")
+    for parser in (new, an, rep):
         parser.add_argument("--json", action="store_true", help="print one JSON object")
     new.set_defaults(func=run_new)
     an.set_defaults(func=run_analyse)
+    rep.set_defaults(func=run_report)
     p.set_defaults(func=_need_subcommand)
     return p
 
 
 def _need_subcommand(args) -> dict:
-    raise InputError("plant needs a subcommand (one of: new, analyse)")
+    raise InputError("plant needs a subcommand (one of: new, analyse, report)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -208,6 +226,33 @@ def run_analyse(args) -> dict:
 
 
 # --------------------------------------------------------------------------------------------
+# report
+
+
+def run_report(args) -> dict:
+    from reports.plant_report import build_report
+
+    result = build_report(args.file, args.out, use_cache=not args.no_cache)
+    for w in result.get("warnings", []):
+        sys.stderr.write(f"pidkit: warning: {args.file}: {w}\n")
+    return result
+
+
+def _report_text(result: dict) -> str:
+    counts = ", ".join(f"{k} {v}" for k, v in result["cross_checks"].items()) or "none"
+    lines = [f"report: {result['report']}/index.html  ({result['plant']})",
+             f"cross-checks ({result['n_cross_checks']}): {counts}"]
+    if result["differs"]:
+        lines.append("  DISAGREE: " + ", ".join(result["differs"]))
+    lines.append(f"figures {len(result['figures'])}, tables {len(result['tables'])}"
+                 + (f"; not drawn: {', '.join(s['id'] for s in result['skipped'])}"
+                    if result["skipped"] else ""))
+    lines.append(f"analysis {'from the cache' if result['analysis_cached'] else 'computed'}; "
+                 f"wall time {result['wall_time']:.2f} s")
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------
 # text output
 
 
@@ -226,7 +271,9 @@ def _interval(lo, hi, name) -> str:
 
 
 def format_text(result: dict) -> str:
-    """A readable summary of ``plant new`` or ``plant analyse``."""
+    """A readable summary of ``plant new``, ``plant analyse`` or ``plant report``."""
+    if result.get("command") == "plant report":
+        return _report_text(result)
     if "written" in result:
         return f"wrote {result['written']} (template for {result['name']!r}; edit it, then " \
                f"pidkit plant analyse {result['written']})"
