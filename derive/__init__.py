@@ -13,8 +13,7 @@ Every submodule is also reachable as an attribute (``derive.routh``) without imp
 it is imported on first use.
 """
 
-import importlib
-import pkgutil
+from derive._lazy import lazy_namespace
 
 #: Names re-exported from a submodule: {name: module}.
 _EXPORTS = {
@@ -24,22 +23,5 @@ _EXPORTS = {
     "parse_poly": "derive.parse",
     "Plant": "derive.parse",
 }
-_SUBMODULES = tuple(sorted(m.name for m in pkgutil.iter_modules(__path__)
-                           if not m.name.startswith("_")))
 
-__all__ = sorted(set(_SUBMODULES) | set(_EXPORTS))
-
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    elif name in _SUBMODULES:
-        value = importlib.import_module(f"{__name__}.{name}")
-    else:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_namespace(__name__, __path__, _EXPORTS)

@@ -17,8 +17,7 @@ PID, the loop and the closed loop as python-control objects (``pid_tf()``, ``loo
 without importing it first: it is imported on first use.
 """
 
-import importlib
-import pkgutil
+from derive._lazy import lazy_namespace
 
 #: Names re-exported from a submodule: {name: module}.
 _EXPORTS = {
@@ -26,22 +25,5 @@ _EXPORTS = {
     "QrawcpResult": "numeric.qrawcp",
     "LqrResult": "numeric.lqr",
 }
-_SUBMODULES = tuple(sorted(m.name for m in pkgutil.iter_modules(__path__)
-                           if not m.name.startswith("_")))
 
-__all__ = sorted(set(_SUBMODULES) | set(_EXPORTS))
-
-
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    elif name in _SUBMODULES:
-        value = importlib.import_module(f"{__name__}.{name}")
-    else:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_namespace(__name__, __path__, _EXPORTS)
