@@ -4,14 +4,18 @@
   printed (2.30)-(2.31) equal it at Kd = 0 only, off by Kd w^2 in Ki;
 - numeric boundary == the SymPy boundary (rel 1e-9) and |Delta(jw)| = 0 on it (relative to the
   size of its terms, 1e-9);
-- the reported stable region agrees with closed-loop root counting at random points farther
-  than 2 grid steps from the true boundary (hypothesis, random stable plants of order 2-4,
-  proper, random Kd);
-- Example 3 (1/(s+1)^4, Kd = 0): the locus closes at w = 1 and the region's area is the exact
-  10/3 (integral of Ki dKp along the curve) within rel 1e-3 at 241 points per axis.
+- Example 3 (1/(s+1)^4, Kd = 0): the locus closes at w = 1, the region's area is the exact
+  10/3 (integral of Ki dKp along the curve) within rel 1e-9 at any resolution (the areas follow
+  the curves, not the chords), its Kp range is exactly (-1, 4) and its box the region's extent
+  with 10 % margin;
+- the root-count grid is consistent with the exact test, a half-plane region cut by a user box
+  has the exact area, bad input is a one-line InputError (wmax range, box, resolution).
+  The exactness of the regions on random plants: tests/test_sbl_exact.py.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
@@ -111,67 +115,37 @@ def test_ki_zero_line_is_part_of_the_boundary():
 def test_example3_region():
     r = sbl.stable_region(*EX3, 0.0)
     assert r.w_close == pytest.approx(1.0, rel=1e-9)
-    assert r.area() == pytest.approx(10.0 / 3.0, rel=1e-3)
+    assert r.area() == pytest.approx(10.0 / 3.0, rel=1e-9)
+    assert sbl.stable_region(*EX3, 0.0, resolution=8).area() == pytest.approx(10 / 3, rel=1e-9)
     assert len(r.polygons) == 1 and not r.clipped[0]
+    assert r.bounded and r.kp_intervals == [(-1.0, pytest.approx(4.0, rel=1e-12))]
+    # the box is the region's closure (Kp in [-1, 4], Ki in [0, 1]) with a 10 % margin
+    assert r.bbox == pytest.approx((-1.5, 4.5, -0.1, 1.1), rel=1e-9)
+    assert r.tolerance["relative"] == pytest.approx(0.25 / 241)
+    assert not r.contains(4.0, 0.0) and not r.contains(0.0, 0.0)  # on the boundary: marginal
     assert r.contains(0.35, 0.3) and sbl.is_stabilising(*EX3, 0.35, 0.3)
     assert not r.contains(0.35, 1.1) and not sbl.is_stabilising(*EX3, 0.35, 1.1)
     assert not r.contains(4.5, 0.1) and not r.contains(0.35, -0.05)
-    assert r.to_json()["regions"][0]["area"] == pytest.approx(10.0 / 3.0, rel=1e-3)
+    assert r.to_json()["regions"][0]["area"] == pytest.approx(10.0 / 3.0, rel=1e-9)
+    # the drawn polygon (chords of the curve) is within the tolerance: its area a little less
+    assert 0 < 10 / 3 - sbl._rings_area(r.polygons) < 1e-3
 
 
-def _distance_to_segments(ax, ay, bx, by, px, py):
-    vx, vy = bx - ax, by - ay
-    L2 = np.maximum(vx**2 + vy**2, 1e-300)
-    best = np.full(px.shape, np.inf)
-    for k in range(0, ax.size, 2000):
-        sl = slice(k, k + 2000)
-        t = np.clip(((px[:, None] - ax[sl]) * vx[sl] + (py[:, None] - ay[sl]) * vy[sl])
-                    / L2[sl], 0, 1)
-        d = np.hypot(px[:, None] - ax[sl] - t * vx[sl], py[:, None] - ay[sl] - t * vy[sl])
-        best = np.minimum(best, d.min(axis=1))
-    return best
-
-
-def _distance_to_true_boundary(r, num, den, kd, x, y):
-    """Distance, in grid steps, from points to the true stability boundary: the locus sampled
-    densely far beyond the box, the line Ki = 0, and (biproper, Kd = 0) the line
-    Kp = -d_n/n_n where a root passes through infinity."""
-    dx = r.kp_axis[1] - r.kp_axis[0]
-    dy = r.ki_axis[1] - r.ki_axis[0]
-    w = np.unique(np.r_[np.linspace(0, 50 * r.wmax, 20001), np.geomspace(1e-6, 1e3 * r.wmax,
-                                                                         20001)])
-    kp, ki = sbl.boundary(num, den, kd, w)
-    ok = np.isfinite(kp) & np.isfinite(ki)
-    kp, ki = kp[ok] / dx, ki[ok] / dy
-    px, py = x / dx, y / dy
-    best = _distance_to_segments(kp[:-1], ki[:-1], kp[1:], ki[1:], px, py)
-    best = np.minimum(best, np.abs(py))  # Ki = 0
-    n, d = np.trim_zeros(np.asarray(num, float), "f"), np.trim_zeros(np.asarray(den, float), "f")
-    if n.size == d.size and kd == 0.0:
-        best = np.minimum(best, np.abs(px - (-d[0] / n[0]) / dx))
-    return best
-
-
-@settings(max_examples=25, deadline=None)
-@given(stable_plants(), st.sampled_from([0.0, 0.0, 0.3, 1.0]), st.integers(0, 2**32 - 1))
-def test_region_agrees_with_root_counting(plant, kd, seed):
-    """Points farther than 2 grid steps from the true boundary are labelled correctly by the
-    reported region (closer than that, a region thinner than a grid step may be missed: the
-    documented resolution of the method)."""
-    num, den = plant
-    r = sbl.stable_region(num, den, kd, resolution=121)
-    rng = np.random.default_rng(seed)
-    lo_p, hi_p, lo_i, hi_i = r.bbox
-    x = rng.uniform(lo_p, hi_p, 300)
-    y = rng.uniform(lo_i, hi_i, 300)
-    far = _distance_to_true_boundary(r, num, den, kd, x, y) > 2.0
-    truth = np.array([sbl.is_stabilising(num, den, a, b, kd) for a, b in zip(x, y, strict=True)])
-    reported = r.contains(x, y)
-    assert np.array_equal(truth[far], reported[far])
-    # the root-count labels at the grid points are the closed-loop root counts
-    j, i = rng.integers(0, 121, 2)
-    c = np.trim_zeros(sbl.characteristic(num, den, r.kp_axis[i], r.ki_axis[j], kd), "f")
-    assert r.rhp[j, i] == int(np.sum(np.roots(c).real >= 0))
+def test_grid_counts_are_the_exact_verdicts():
+    """rhp == 0 exactly where the exact test says stable; the counts are closed-loop root
+    counts (numpy, away from the boundary)."""
+    num, den, kd = [1.0, -2.0], [1.0, 3.0, 3.0, 1.0], -0.2
+    r = sbl.stable_region(num, den, kd, resolution=61)
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        j, i = rng.integers(0, 61, 2)
+        kp, ki = r.kp_axis[i], r.ki_axis[j]
+        assert (r.rhp[j, i] == 0) == bool(r.contains(kp, ki)) == sbl.is_stabilising(num, den,
+                                                                                      kp, ki, kd)
+        c = np.trim_zeros(sbl.characteristic(num, den, kp, ki, kd), "f")
+        re = np.roots(c).real
+        if np.min(np.abs(re)) > 1e-6:
+            assert r.rhp[j, i] == int(np.sum(re >= 0))
 
 
 def test_characteristic_polynomial_is_the_sympy_one():
@@ -188,7 +162,8 @@ def test_unbounded_region_is_clipped_and_user_ranges():
     r = sbl.stable_region([1.0], [1.0, 1.0], kp_range=(-2, 2), ki_range=(-1, 1))
     assert r.bbox == (-2, 2, -1, 1)
     assert r.contains(0.0, 0.5) and not r.contains(-1.5, 0.5) and not r.contains(0.0, -0.5)
-    assert r.area() == pytest.approx(3.0, rel=2e-2)  # (2 - (-1)) x 1, cut by the box
+    assert r.area() == pytest.approx(3.0, rel=1e-12)  # (2 - (-1)) x 1, cut by the box
+    assert not r.bounded and r.kp_intervals == [(-1.0, math.inf)]
 
 
 def test_unstable_everywhere_gives_no_region():
@@ -218,6 +193,15 @@ def test_bad_options():
         sbl.stable_region(*EX3, kp_range=(1, 0))
     with pytest.raises(InputError, match="wmax must be positive"):
         sbl.stable_region(*EX3, wmax=-1)
+    for w in (1e-320, 1e-200, 1e200):  # w or w^2 of the grid would not be a normal double
+        with pytest.raises(InputError, match="wmax must be between 1e-150 and 1e"):
+            sbl.stable_region(*EX3, wmax=w)
+        with pytest.raises(InputError, match="wmax must be between"):
+            sbl.frequency_grid(*EX3, wmax=w)
+    with pytest.raises(InputError, match="too wide or too narrow"):
+        sbl.stable_region(*EX3, kp_range=(-1e308, 1e308))
+    with pytest.raises(InputError, match="resolution"):
+        sbl.stable_region(*EX3, resolution=2.5)
     with pytest.raises(InputError, match="kd must be a finite"):
         sbl.stable_region(*EX3, kd=float("inf"))
     with pytest.raises(InputError, match="kp must be a finite"):

@@ -2,14 +2,18 @@
 (Section 5.5.1.3, Figures 5.14-5.15) and AffineLoop (the thesis's Kharitonov SBL polynomials).
 
 - the per-loop root counts on the common grid are exactly those of numeric.sbl.stable_region on
-  the same grid (batching over loops of mixed degree changes nothing);
-- random points farther than 2 grid steps from every loop's true boundary are in the reported
-  common region iff every loop is stable there by closed-loop roots (hypothesis: families of
-  2-4 perturbed random plants, with zeros, mixed Kd);
-- the common region lies inside each loop's own region (and inside stable_region's polygons);
+  the same grid (one decomposition by all loops' boundaries changes no count);
+- membership is exact: contains() is every loop's closed-loop stability (numpy roots, where
+  they are farther than 1e-7 from the axis); the drawn common region agrees with it except
+  within the stated tolerance (1/(4 resolution) of the box) of its drawn boundary, and so does
+  each loop's own drawn region (hypothesis: families of 2-4 perturbed random plants, with
+  zeros, mixed Kd);
+- the common region lies inside each loop's own region; its area (exact: along the curves) is
+  at most the smallest region's;
 - the thesis's cart-loop Kharitonov polynomials s^3 + a Kd s^2 + b Kp s + c Ki (5.84)-(5.95):
-  by Routh the common region is Kp > 0, 0 < Ki < min(a b / c) Kd Kp, whose area in a box is
-  exact; the reported area agrees within rel 2e-3 at 241 points per axis;
+  by Routh the common region is Kp > 0, 0 < Ki < min(a b / c) Kd Kp; its boundaries are
+  straight lines, so the drawn area in a box is exact (rel 1e-9), and the thesis's PID1 gains
+  (6.9964, 0.2), 0.2 above Ki = 0 and missed by a 121-point raster, are inside;
 - an AffineLoop built from a plant has the plant's boundary (rel 1e-9) and region.
 """
 
@@ -46,7 +50,7 @@ def test_one_plant_is_stable_region():
     r = sbl.stable_region(*EX3)
     assert c.bbox == pytest.approx(r.bbox, rel=1e-12)
     assert np.array_equal(c.rhp[0], r.rhp)
-    assert c.area() == pytest.approx(10.0 / 3.0, rel=1e-3)
+    assert c.area() == pytest.approx(10.0 / 3.0, rel=1e-9)
     assert c.boundaries[0]["w_close"] == pytest.approx(1.0, rel=1e-9)
 
 
@@ -95,48 +99,39 @@ def plant_families(draw):
     return plants
 
 
-def _segment_distance(ax, ay, bx, by, px, py):
-    vx, vy = bx - ax, by - ay
-    L2 = np.maximum(vx**2 + vy**2, 1e-300)
-    best = np.full(px.shape, np.inf)
-    for k in range(0, ax.size, 2000):
-        sl = slice(k, k + 2000)
-        t = np.clip(((px[:, None] - ax[sl]) * vx[sl] + (py[:, None] - ay[sl]) * vy[sl])
-                    / L2[sl], 0, 1)
-        d = np.hypot(px[:, None] - ax[sl] - t * vx[sl], py[:, None] - ay[sl] - t * vy[sl])
-        best = np.minimum(best, d.min(axis=1))
-    return best
-
-
-def _grid_steps_to_boundaries(c, plants, kds, x, y):
-    """Distance in grid steps from points to the nearest true boundary of any loop: each
-    locus sampled densely far beyond the box, Ki = 0, and for a biproper plant with Kd = 0 the
-    line Kp = -d_n/n_n (a root through infinity)."""
-    dx, dy = c.kp_axis[1] - c.kp_axis[0], c.ki_axis[1] - c.ki_axis[0]
-    px, py = x / dx, y / dy
-    best = np.abs(py)
-    for (num, den), kd, b in zip(plants, kds, c.boundaries, strict=True):
-        wm = b["wmax"]
-        w = np.unique(np.r_[np.linspace(0, 50 * wm, 10001), np.geomspace(1e-6, 1e3 * wm, 10001)])
-        kp, ki = sbl.boundary(num, den, kd, w)
-        ok = np.isfinite(kp) & np.isfinite(ki)
-        kp, ki = kp[ok] / dx, ki[ok] / dy
-        best = np.minimum(best, _segment_distance(kp[:-1], ki[:-1], kp[1:], ki[1:], px, py))
-        n, d = sbl.plant_arrays(num, den)
-        if n.size == d.size and kd == 0.0:
-            best = np.minimum(best, np.abs(px - (-d[0] / n[0]) / dx))
-    return best
-
-
 def _stable_by_np_roots(num, den, kd, x, y):
     """Closed-loop stability point by point: numpy.roots of s D + (Kd s^2 + Kp s + Ki) N,
-    built here with numpy.polymul (independent of numeric.sbl's batched companion matrices)."""
+    built here with numpy.polymul (independent of numeric.sbl); ``None`` where a root is within
+    1e-7 (relative) of the imaginary axis (numpy cannot decide there)."""
     sd = np.polymul(den, [1.0, 0.0])
     out = []
     for kp, ki in zip(x, y, strict=True):
         c = np.trim_zeros(np.polyadd(sd, np.polymul(num, [kd, kp, ki])), "f")
-        out.append(c.size > 1 and bool(np.all(np.roots(c).real < 0)))
-    return np.array(out)
+        r = np.roots(c)
+        if np.min(np.abs(r.real)) <= 1e-7 * max(1.0, float(np.max(np.abs(r)))):
+            out.append(None)
+        else:
+            out.append(bool(np.all(r.real < 0)))
+    return out
+
+
+def _drawn_distance(rings, bbox, x, y):
+    """Distance from points to the drawn boundary, in units of the box (x / width, y / height)."""
+    sx, sy = bbox[1] - bbox[0], bbox[3] - bbox[2]
+    best = np.full(np.shape(x), np.inf)
+    for ring in rings:
+        ax, ay = ring[:-1, 0] / sx, ring[:-1, 1] / sy
+        vx, vy = ring[1:, 0] / sx - ax, ring[1:, 1] / sy - ay
+        px, py = np.asarray(x)[:, None] / sx, np.asarray(y)[:, None] / sy
+        t = np.clip(((px - ax) * vx + (py - ay) * vy) / np.maximum(vx**2 + vy**2, 1e-300), 0, 1)
+        best = np.minimum(best, np.hypot(px - ax - t * vx, py - ay - t * vy).min(axis=1))
+    return best
+
+
+def _agree_within_tolerance(drawn, exact, rings, bbox, tol, x, y):
+    bad = np.flatnonzero(drawn != exact)
+    if bad.size:
+        assert np.all(_drawn_distance(rings, bbox, x[bad], y[bad]) <= tol)
 
 
 @settings(max_examples=20, deadline=None)
@@ -147,26 +142,30 @@ def test_common_region_agrees_with_root_counting(plants, kd, per_plant_kd, seed)
     c = sbl.common_stable_region(plants, kds if per_plant_kd else kd, resolution=121)
     rng = np.random.default_rng(seed)
     lo_p, hi_p, lo_i, hi_i = c.bbox
-    x, y = rng.uniform(lo_p, hi_p, 200), rng.uniform(lo_i, hi_i, 200)
+    x, y = rng.uniform(lo_p, hi_p, 150), rng.uniform(lo_i, hi_i, 150)
     stable_pts = np.argwhere(c.stable_grid)
     if stable_pts.size:  # also sample near the common region, where it matters
         pick = stable_pts[rng.integers(0, len(stable_pts), 100)]
-        # (half a step inside the box: beyond its edge a region cut by the box is not reported)
         dx, dy = c.kp_axis[1] - c.kp_axis[0], c.ki_axis[1] - c.ki_axis[0]
-        x = np.r_[x, np.clip(c.kp_axis[pick[:, 1]] + rng.uniform(-3, 3, 100) * dx,
-                             lo_p + dx / 2, hi_p - dx / 2)]
-        y = np.r_[y, np.clip(c.ki_axis[pick[:, 0]] + rng.uniform(-3, 3, 100) * dy,
-                             lo_i + dy / 2, hi_i - dy / 2)]
-    far = _grid_steps_to_boundaries(c, plants, kds, x, y) > 2.0
-    each = np.array([_stable_by_np_roots(n, d, kdk, x, y)
-                     for (n, d), kdk in zip(plants, kds, strict=True)])
-    reported = c.contains(x, y)
-    assert np.array_equal(each.all(axis=0)[far], reported[far])
-    # the common region lies inside every loop's own region (its polygons on the same grid)
+        x = np.r_[x, c.kp_axis[pick[:, 1]] + rng.uniform(-3, 3, 100) * dx]
+        y = np.r_[y, c.ki_axis[pick[:, 0]] + rng.uniform(-3, 3, 100) * dy]
+    each = [_stable_by_np_roots(n, d, kdk, x, y) for (n, d), kdk in zip(plants, kds, strict=True)]
+    exact_each = np.array([c.plant_contains(k, x, y) for k in range(len(plants))])
+    exact = c.contains(x, y)
+    assert np.array_equal(exact, exact_each.all(axis=0))
     for k in range(len(plants)):
-        own = c.plant_contains(k, x, y)
-        assert np.array_equal(each[k][far], own[far])
-        assert not np.any(reported[far] & ~own[far])
+        known = np.array([v is not None for v in each[k]])
+        assert np.array_equal(exact_each[k][known], np.array(each[k], dtype=object)[known]
+                              .astype(bool))
+    # the drawings: exact except within the stated tolerance of the drawn boundary
+    inside = (x > lo_p) & (x < hi_p) & (y > lo_i) & (y < hi_i)
+    x, y, exact, exact_each = x[inside], y[inside], exact[inside], exact_each[:, inside]
+    tol = c.tolerance["relative"]
+    _agree_within_tolerance(c.polygon_contains(x, y), exact, c.polygons, c.bbox, tol, x, y)
+    for k in range(len(plants)):
+        own = c.plant_polygons(k)[0]
+        _agree_within_tolerance(sbl._rings_contain(own, x, y), exact_each[k], own, c.bbox, tol,
+                                x, y)
 
 
 def test_intersection_inside_each_region_and_area():
@@ -211,8 +210,13 @@ def test_kharitonov_cart_loops_exact_region():
     slope = min(a * 5.0 * b / cc for a, b, cc in abc)  # Routh: a Kd b Kp > c Ki
     assert slope == pytest.approx(5.0 * X1**2 / Y1)  # "below K_x^3" (Figure 5.14)
     exact = 20.0 * 50.0 - 0.5 * 50.0 * (50.0 / slope)  # {0 < Ki < min(slope Kp, 50)}
-    assert c.area() == pytest.approx(exact, rel=2e-3)
+    assert c.area() == pytest.approx(exact, rel=1e-9)  # straight boundaries: drawn exactly
     assert c.contains(6.9964, 0.2)  # the thesis's PID1 gains (Kd1 = 5) lie inside
+    assert c.polygon_contains(6.9964, 0.2)
+    # the default box: the region is the wedge 0 < Ki < slope Kp, unbounded, Kp > 0
+    d = sbl.common_stable_region(loops)
+    assert not d.bounded and d.kp_intervals == [(0.0, np.inf)]
+    assert d.contains(6.9964, 0.2) and not d.contains(6.9964, -0.2)
     assert not c.contains(1.0, 20.0) and not c.contains(5.0, -1.0)
     # the thesis's Ki(w), Kp(w) formulas (5.87)/(5.88), (5.93)/(5.94) are these loops' loci
     w = np.linspace(0.1, 5.0, 50)
@@ -262,7 +266,7 @@ def test_plant_objects_json_and_decimation():
     assert j["boundaries"][0]["w"][0] == 0.0 and j["boundaries"][0]["w"][-1] == pytest.approx(1.0)
     assert len(j["regions"]) == 1 and j["regions"][0]["area"] == pytest.approx(c.area())
     # 1.2/(s+1)^4 scales the Ex3 locus by 1/1.2 (Kp + 1/1.2 ... ): its region is the smaller one
-    assert c.area() == pytest.approx(10.0 / 3.0 / 1.2**2, rel=2e-3)
+    assert c.area() == pytest.approx(10.0 / 3.0 / 1.2**2, rel=1e-9)
     w, kp, ki = sbl.decimate(np.arange(10.0), np.arange(10.0), np.arange(10.0), 4)
     assert w.tolist() == [0.0, 3.0, 6.0, 9.0] and kp.tolist() == w.tolist()
 
