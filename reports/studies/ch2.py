@@ -74,8 +74,9 @@ SBL_SETTINGS = {
     ),
     "sbl_resolution": setting(
         241,
-        "grid points per axis labelled by root counting; the outline is interpolated to about "
-        "one grid step (Example 3's region area 3.3332 vs the exact 10/3)",
+        "samples per boundary curve: the region is built from the locus, Ki = 0 and the "
+        "infinite-root line, each cell labelled by the exact Routh test (Example 3's region "
+        "area is 10/3 to 5e-14)",
     ),
     "sbl_check": setting(
         {"num": [1.0], "den": [1.0, 4.0, 6.0, 4.0, 1.0], "kd": 1.0, "omega": 0.5},
@@ -276,7 +277,7 @@ def stability_boundary_locus(settings: dict) -> StudyOutput:
                "x": region.kp[idx], "y": region.ki[idx], "style": "-"},
               {"label": "K_i = 0 (ω = 0)", "x": [kp_lo, kp_hi], "y": [0.0, 0.0], "style": "--"}]
     for i, ring in enumerate(region.polygons):
-        series.append({"label": "stable region (root counting)" if i == 0 else "",
+        series.append({"label": "stable region (exact test)" if i == 0 else "",
                        "x": ring[:, 0], "y": ring[:, 1], "fill": True, "alpha": 0.25})
     # test points T1-T3 (Section 2.7): one per region, labelled by their RHP root count
     peak = int(np.nanargmax(region.ki))
