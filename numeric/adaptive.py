@@ -21,8 +21,11 @@ reference=1.0, input_disturbance=0.0, input_gain=1.0, input_delay=0, noise=None)
 * ``policy``: ``"raw"`` (4.8)/(4.13) or ``"modified"`` (Section 4.4, below);
 * ``median_window`` (samples; the thesis does not give it), ``flat_eps`` (the ε of (4.60), in
   (0, 1)), ``damping`` (ρ in [0, 1]; 1 = undamped (4.60), which never decays) - modified only;
-* ``reference``, ``input_disturbance``: scalar, [nt] or [B, nt] (held over each sample);
-  ``input_gain`` scalar or [B]; ``input_delay`` whole samples, int or [B];
+* ``reference``: scalar, [nt], [B, nt] or a callable of t, linear between samples and switched
+  on at ``t[0]`` (as :func:`numeric.simulate.simulate`: a nonzero ``r[0]`` through an ideal
+  derivative on the error is the kick ``Kd r[0] δ(t)``); ``input_disturbance``: the same
+  shapes, held over each sample (noise, steps on the grid); ``input_gain`` scalar or [B];
+  ``input_delay`` whole samples, int or [B];
 * ``noise``: ``None`` or ``dict(power=0.01, sample_time=1e-3, seeds=[...])``: one case per
   seed of :func:`band_limited_white_noise` added to ``input_disturbance`` (recorded in
   ``settings["noise"]``; the thesis's MATLAB noise cannot be matched: compare statistics).
@@ -46,10 +49,9 @@ sample); ``y``, ``e`` [B, ny, nt], ``i``, ``p`` [B, m, nt], ``u`` [B, k, m, nt].
 <policy keywords>)``: Section 6.4.2 Case 3 -- the multi-area LFC plant
 :func:`lfc_state_space` (the equations of :mod:`numeric.lfc`) with ``u_{n,i} = C_n[-ACE_i]``
 and the cost (6.37) summed over the areas' Δf.  The loads enter through the power-system
-inputs (``E``), not through the reference: for the two-area loop the reference trick of
-``reports/studies/ch6_adaptive.py`` (r = -(load response with no controller)) is exact only for
-the continuous loop -- sampled, r is held (O(dt)) and an ideal derivative does not see dr/dt --
-while a load step on a grid point enters ``E`` exactly.
+inputs (``E``, held over a sample: a load step on a grid point is exact), not through the
+reference (the reference trick of ``reports/studies/ch6_adaptive.py``, r = -(load response with
+no controller), is exact only as far as r is linear between samples).
 
 ``AdaptiveResult``: ``t`` [nt], ``y``, ``i`` (mixed controller output), ``p`` (plant input),
 ``e`` [B, nt], ``u`` [B, k, nt] (candidates' outputs), ``w`` [B, k, nt] (weights used at each
@@ -59,16 +61,36 @@ a non-finite output, -1 if none), ``settings`` (dict).
 ``band_limited_white_noise(t, power, sample_time, seed)`` -> [nt] (Simulink convention: a
 Gaussian of variance ``power / sample_time`` held for ``sample_time``).
 
-Model (sampled-data)
---------------------
-Plant and controller *states* are continuous and stepped exactly (ZOH discretisation of the
-augmented system with the plant input and the reference held over a sample); the mixed output
-``i_k = sum_n w_n u_n(t_k)`` (4.1) is computed at each sample and held.  Plant input
-``p_k = g i_{k-d} + d_i,k`` (input gain g, delay of d whole samples, input disturbance).
-With ``alpha = 0`` this is the fixed-sum loop sampled at dt: it converges to the continuous
-loop of :func:`numeric.simulate.simulate` (or :func:`numeric.cips.simulate_two_loop`) with
-O(dt) (tested).  With a relative-degree-1 plant and ideal derivatives, ``i`` and ``di/dt``
-are algebraic and solved exactly.  Controllers with output saturation are not supported.
+Model (continuous loop, weights held over a sample)
+---------------------------------------------------
+The loop is continuous, as (4.1) ``i(t) = w^T u(t)``: plant and controllers run continuously
+and only the weights are sampled -- updated at each sample ``t_n`` and held until ``t_{n+1}``.
+Over a sample the loop is therefore LTI and is stepped exactly, by the matrix exponential of
+the closed loop with the weights ``w_n`` (recomputed when the weights change), and every
+candidate is realised by :func:`numeric.simulate.pid_realisation`, the realisation
+:func:`numeric.simulate.simulate` closes its loop with.  Plant input ``p(t) = g i(t - d dt) +
+d_i`` (input gain g, delay of d whole samples, input disturbance held over a sample).  So with
+``alpha = 0`` one candidate *is* that PID's loop and several candidates the loop of their
+weighted sum: equal to :func:`numeric.simulate.simulate`, :func:`numeric.cips.simulate_two_loop`
+and :func:`numeric.lfc.simulate_lfc` to rounding, for every controller form (ideal or
+filtered derivative, on the error or on the measurement; tests/test_adaptive_reduction.py).
+
+* Ideal derivative: ``dy/dt = C A x + C B p`` from the state; with ``C B != 0`` (relative
+  degree 1) ``i`` and ``di/dt`` are algebraic and solved exactly.  On the error it sees
+  ``dr/dt`` (the slope of r between samples) and the switch-on ``r[0]`` at ``t[0]``: the
+  impulse ``Kd r[0] δ(t)`` is applied as the exact state jump ``x += B area`` (the area
+  solved with the algebraic loop), as numeric.simulate does (the derivative kick).
+* Delay ``d >= 1``: ``i(t - d dt)`` enters as a signal linear over each step between the
+  delayed samples (the right limit ``i(t_{n-d})`` and the left limit at ``t_{n-d+1}``, where the
+  weights jump), the convention of numeric.cips's delay buffer (equal to it at alpha = 0);
+  an impulse of i reaches the plant d samples later.
+* Balancing: the state is kept in the coordinates that balance the first sample's closed
+  loop (:func:`numeric.simulate.expm_scaling`); the per-sample exponentials use
+  :func:`numeric.simulate.expm_taylor`.
+* A batch is padded to one layout (largest plant order, delay columns if any case has a
+  delay), so a batch member equals its single run to rounding, bitwise only for the same
+  layout; the law amplifies rounding where di/dt passes near 0 (below).
+* Controllers with output saturation are not supported (InputError).
 
 Weight update (ERRATA: every printed law is the same rule)::
 
@@ -95,20 +117,28 @@ with the gradient median-filtered over ``W = median_window`` samples (fewer at t
 ``λ^2 - ρ(1-ε) λ - ρε``: inside the unit circle iff ρ < 1, for ε in (0, 1)).  Δ is the increment
 actually applied (after the guard).  :func:`flat_spot_increments` iterates the recursion alone.
 
-Findings (tests/test_adaptive.py)
----------------------------------
-* Two-area LFC (Case 3), alpha = 0: :func:`simulate_adaptive_lfc` converges to the continuous
-  fixed-sum loop of :func:`numeric.lfc.simulate_lfc` with O(dt) (max |ΔΔf| ~ 0.016 dt Hz/s);
-  with one input :func:`simulate_adaptive_mimo` equals :func:`simulate_adaptive` to rounding
-  (the law amplifies rounding where di/dt passes near 0, so long adaptive runs of the two
-  may separate).
+Findings (tests/test_adaptive.py, tests/test_adaptive_reduction.py)
+--------------------------------------------------------------------
+* Until issue 10 item 5 the mixed output was sampled and held (and the reference held), so an
+  ideal derivative on the error never saw the reference step and acted like one on the
+  measurement: on a DC motor position loop y was 0.43 off at every dt; a filtered derivative
+  was O(dt) off.  Now alpha = 0 is the fixed loop to rounding, also for the two-area LFC
+  (Case 3); with one input :func:`simulate_adaptive_mimo` equals :func:`simulate_adaptive` to
+  rounding (the law amplifies rounding where di/dt passes near 0, so long adaptive runs of
+  the two may separate).
 * In closed loop the rate ratio ``dy/dt / (di/dt)`` is not the plant's sensitivity: with
   proportional candidates ``i = K e`` it is exactly ``-1/K`` (wrong sign), so the raw law
   shrinks the weights while ``y < r``; with integral candidates it has the plant's sign and
   the weights grow, reducing the error early.
-* With the implied default α = 1 the raw law diverges for some noise seeds; the modified
-  policy (W = 5, ε = 0.5, ρ = 0.9) is bounded on such a case, but is not bounded in general
-  (e.g. on the CIPS at α = 1); a weight guard is what makes both bounded there.
+* The raw law is ill-conditioned where di/dt passes near 0 (one gradient up to
+  |d e_inst/dt| / (2 eps)): with the implied default α = 1 on a second-order plant with noise
+  its weights reach |w| ~ 10^2-10^4 and it diverges on rare seeds only (1 of 48, and not
+  robustly: a 1e-13 change of the input removes it; the former sampled-and-held model
+  diverged on 7 of the 48: high gains destabilise a held loop).  The modified policy
+  (W = 5, ε = 0.5, ρ = 0.9) stayed bounded on all those seeds, but not in general: on the
+  CIPS (loops reading, α = 1, noise seeds 0-3) the raw law diverges on 2 of 4 seeds and the
+  modified policy leaves the linear model's range (|x|, |θ| up to 50 in 10 s); a weight guard
+  [0.5, 2] keeps both within 0.3 (measured).
 """
 
 from __future__ import annotations
@@ -118,7 +148,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from derive.errors import InputError
-from numeric.simulate import PID, expm, plant_realisation
+from numeric.simulate import (
+    PID,
+    PIDBlock,
+    expm_scaling,
+    expm_taylor,
+    pid_realisation,
+    plant_realisation,
+    signal_slopes,
+)
 from numeric.validate import coefficients, uniform_grid
 
 __all__ = ["AdaptiveResult", "simulate_adaptive", "simulate_adaptive_cips",
@@ -126,6 +164,9 @@ __all__ = ["AdaptiveResult", "simulate_adaptive", "simulate_adaptive_cips",
            "lfc_state_space", "band_limited_white_noise", "flat_spot_increments"]
 
 _POLICIES = ("raw", "modified")
+_MODEL = ("continuous loop, weights held over a sample; numeric.simulate's PID realisation "
+          "and exact discretisation (expm); reference linear between samples, switched on at "
+          "t[0]; disturbances held over a sample")
 
 
 @dataclass
@@ -178,35 +219,15 @@ def flat_spot_increments(d_now, d_prev, steps: int, flat_eps: float = 0.5,
 
 
 # ------------------------------------------------------------------------------ controllers
-@dataclass
-class _Ctrl:
-    """Controller n as ``xc' = Ac xc + bc_e e + bc_q q``, ``u = Cc xc + De e + Dq q + Kd dq/dt``
-    with ``q = e`` (derivative on the error) or ``q = -y`` (on the measurement); the ideal
-    derivative ``Kd dq/dt`` uses ``dq/dt = -dy/dt`` (reference held constant over a sample)."""
-
-    Ac: np.ndarray
-    bc_e: np.ndarray
-    bc_q: np.ndarray
-    Cc: np.ndarray
-    De: float
-    Dq: float
-    Kd: float
-    meas: bool
-
-
-def _ctrl(c) -> _Ctrl:
+def _ctrl(c) -> PIDBlock:
+    """Candidate ``c`` as a :class:`numeric.simulate.PIDBlock`: a PID through
+    :func:`numeric.simulate.pid_realisation` (the one realisation of every PID form, the one
+    :func:`numeric.simulate.simulate` closes its loop with), a proper ``(num, den)`` acting on
+    e through its controllable canonical form (``plant_realisation``)."""
     if isinstance(c, PID):
         if c.saturated:
             raise InputError("candidate controllers with output saturation are not supported")
-        meas = c.derivative == "measurement"
-        if c.N is None or c.Kd == 0.0:  # Kp + Ki/s (+ ideal Kd s): state z' = e
-            return _Ctrl(np.zeros((1, 1)), np.ones(1), np.zeros(1), np.array([c.Ki]), c.Kp,
-                         0.0, c.Kd if c.N is None else 0.0, meas)
-        # Kp + Ki/s + Kd N s/(s+N): states (z, f), z' = e, f' = q - N f, u_D = Kd N (q - N f)
-        N = c.N
-        return _Ctrl(np.array([[0.0, 0.0], [0.0, -N]]), np.array([1.0, 0.0]),
-                     np.array([0.0, 1.0]), np.array([c.Ki, -c.Kd * N * N]), c.Kp, c.Kd * N,
-                     0.0, meas)
+        return _observable(pid_realisation(c))
     if _is_pair(c):
         num = coefficients(c[0], "controller numerator")
         den = coefficients(c[1], "controller denominator")
@@ -216,28 +237,74 @@ def _ctrl(c) -> _Ctrl:
             raise InputError("controller is improper; use a PID with an ideal derivative")
         A, Bm, C, D = plant_realisation(num, den)
         m = A.shape[0]
-        return _Ctrl(A, Bm[:, 0].copy(), np.zeros(m), C[0].copy(), float(D), 0.0, 0.0, False)
+        return PIDBlock(A, Bm[:, 0].copy(), np.zeros(m), C[0].copy(), float(D), 0.0, 0.0, False)
     raise InputError("a candidate controller must be a numeric.simulate.PID or (num, den)")
+
+
+def _observable(blk: PIDBlock) -> PIDBlock:
+    """``blk`` without the states that reach neither its output nor another state (a PID's
+    integrator when Ki = 0): the same controller with fewer states, and a zero PID (an absent
+    loop of a design) adds none."""
+    n = blk.Ac.shape[0]
+    keep = [j for j in range(n)
+            if blk.cc[j] != 0.0 or np.any(np.delete(blk.Ac[:, j], j) != 0.0)]
+    if len(keep) == n:
+        return blk
+    return PIDBlock(blk.Ac[np.ix_(keep, keep)], blk.be[keep], blk.bq[keep], blk.cc[keep],
+                    blk.de, blk.dq, blk.dd, blk.measurement)
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Columns of the augmented vector ``a = [X (M), r (ny), d (nd), v (nv), dr/dt (ny),
+    dv/dt (nv)]``: the states, the references (linear between samples, as in
+    :func:`numeric.simulate.simulate`), the inputs held over a sample and the delayed mixed
+    signals (linear between samples; ``nv = m`` when some case has an input delay, else 0),
+    and the slopes of the linear ones (constant over a step: ``expm(G dt) a(t_n)`` is exact)."""
+
+    M: int
+    ny: int
+    nd: int
+    nv: int
+
+    @property
+    def W(self) -> int:
+        return self.M + 2 * self.ny + self.nd + 2 * self.nv
+
+    @property
+    def r(self) -> int:
+        return self.M
+
+    @property
+    def d(self) -> int:
+        return self.M + self.ny
+
+    @property
+    def v(self) -> int:
+        return self.M + self.ny + self.nd
+
+    @property
+    def rd(self) -> int:
+        return self.v + self.nv
+
+    @property
+    def vd(self) -> int:
+        return self.rd + self.ny
 
 
 @dataclass
 class _Case:
-    """One case: augmented continuous state X = [x, xc_1, ..., xc_k] (zero-padded to M),
-    ny measured outputs; candidate n acts on output ``chan[n]`` with sign ``sign[n]``.
+    """One case as affine rows over the augmented vector ``a`` (:class:`_Layout`) and the plant
+    input ``p`` [m]: ``a' = G0 a + bp p`` (plant, controller states, signals), ``y = cy a``,
+    unit outputs ``u = Ua a + up p`` (an ideal derivative makes u depend on p through dy/dt,
+    and on dr/dt), ``fd a``: the held inputs added to the plant input."""
 
-    X' = AX X + bp p + br r;  y = cy X;  dy/dt = cyd X + dyp p;
-    u = Ux X + ur r + up p  (an ideal derivative makes u depend on p through dy/dt).
-    """
-
-    AX: np.ndarray  # [M, M]
-    bp: np.ndarray  # [M]
-    br: np.ndarray  # [M, ny]
-    cy: np.ndarray  # [ny, M]
-    cyd: np.ndarray  # [ny, M]
-    dyp: np.ndarray  # [ny]
-    Ux: np.ndarray  # [k, M]
-    ur: np.ndarray  # [k, ny]
-    up: np.ndarray  # [k]
+    G0: np.ndarray  # [W, W]
+    bp: np.ndarray  # [W, m]
+    cy: np.ndarray  # [ny, W]
+    Ua: np.ndarray  # [nu, W]
+    up: np.ndarray  # [nu, m]
+    fd: np.ndarray  # [m, W]
     X0: np.ndarray  # [M]
 
 
@@ -252,83 +319,85 @@ def _plant_ss(plant):
     return A, Bm, C
 
 
-def _stamp(c: _Ctrl, ch: int, sg: float, off: int, row: int, AX, br, Ux, ur, cy, cyd) -> float:
-    """Write controller ``c`` (acting with sign ``sg`` on output ``ch``, its states at ``off``)
-    into the augmented matrices, in place: its state equation (``e = r - y``, ``q = e`` or
-    ``-y``), its output row ``row`` of ``Ux``/``ur``.  Returns the factor ``-sg Kd`` of an ideal
-    derivative (``Kd dq/dt = -Kd dy/dt``; 0 without one): the caller multiplies it with its
-    ``dy/dt`` input terms."""
-    m = c.Ac.shape[0]
-    sl = slice(off, off + m)
-    AX[sl, sl] = c.Ac
-    be = c.bc_e + (0.0 if c.meas else c.bc_q)
-    bq = c.bc_q if c.meas else np.zeros(m)
-    AX[sl, :] += -np.outer(be + bq, cy[ch])
-    br[sl, ch] += be
-    de = c.De + (0.0 if c.meas else c.Dq)
-    dq = c.Dq if c.meas else 0.0
-    Ux[row, sl] = sg * c.Cc
-    Ux[row, :] += -sg * (de + dq) * cy[ch]
-    ur[row, ch] = sg * de
-    if c.Kd == 0.0:
-        return 0.0
-    Ux[row, :] += -sg * c.Kd * cyd[ch]
-    return -sg * c.Kd
-
-
-def _case(A, Bm, C, ctrls: list[_Ctrl], M: int, chans=None, signs=None, x0=None,
-          r0=None) -> _Case:
-    """``x0``: initial plant state; with ``r0`` (initial references [ny]) given, derivative
-    filters start at steady state for the initial q (no derivative kick, as ``numeric.cips``
-    with ``kick=False``); otherwise every controller state starts at 0."""
-    n = A.shape[0]
-    ny = C.shape[0]
-    k = len(ctrls)
-    chans = [0] * k if chans is None else chans
-    signs = [1.0] * k if signs is None else signs
-    AX = np.zeros((M, M))
-    bp = np.zeros(M)
-    br = np.zeros((M, ny))
-    AX[:n, :n] = A
-    bp[:n] = Bm[:, 0]
-    cy = np.zeros((ny, M))
-    cy[:, :n] = C
-    cyd = np.zeros((ny, M))
-    cyd[:, :n] = C @ A
-    dyp = (C @ Bm)[:, 0].astype(float)
-    Ux = np.zeros((k, M))
-    ur = np.zeros((k, ny))
-    up = np.zeros(k)
-    off = n
-    for j, c in enumerate(ctrls):
-        ch = chans[j]
-        kd = _stamp(c, ch, float(signs[j]), off, j, AX, br, Ux, ur, cy, cyd)
-        up[j] = kd * dyp[ch]
-        off += c.Ac.shape[0]
+def _assemble(A, Bp, C, E, units, lay: _Layout, *, direct=None, x0=None, r0=None) -> _Case:
+    """The rows of one case (every entry point builds its loop here): plant ``x' = A x + Bp p
+    + E d``, ``y = C x`` (strictly proper); controller unit q = ``(block, ch, sg)`` is
+    ``u_q = sg C_q[e_ch]``, ``e = r - y``, its derivative source ``q = e_ch`` or ``-y_ch``
+    (``dq/dt = dr_ch/dt - dy_ch/dt`` or ``-dy_ch/dt``, ``dy/dt = C A x + C E d + C Bp p``),
+    its states after the plant's.  ``direct`` [m, nd]: held inputs added to the plant input
+    (the SISO input disturbance).  ``x0``: initial plant state; with ``r0`` (initial
+    references) the derivative filters start at steady state for the initial q (no derivative
+    kick, as :func:`numeric.cips.simulate_two_loop` with ``kick=False``), else at 0."""
+    nx, m = Bp.shape
+    ny, nd = C.shape[0], E.shape[1]
+    M, W = lay.M, lay.W
+    G0 = np.zeros((W, W))
+    G0[:nx, :nx] = A
+    G0[:nx, lay.d:lay.d + nd] = E
+    G0[lay.r:lay.r + ny, lay.rd:lay.rd + ny] = np.eye(ny)  # r' = dr/dt (linear over a step)
+    G0[lay.v:lay.v + lay.nv, lay.vd:lay.vd + lay.nv] = np.eye(lay.nv)
+    cy = np.zeros((ny, W))
+    cy[:, :nx] = C
+    yd = np.zeros((ny, W))
+    yd[:, :nx] = C @ A
+    yd[:, lay.d:lay.d + nd] = C @ E
+    ydp = C @ Bp
+    Ua = np.zeros((len(units), W))
+    up = np.zeros((len(units), m))
+    srcs = []
+    off = nx
+    for q, (blk, ch, sg) in enumerate(units):
+        nc = blk.Ac.shape[0]
+        e = -cy[ch]
+        e[lay.r + ch] += 1.0
+        src = -cy[ch] if blk.measurement else e
+        qd = -yd[ch]
+        if not blk.measurement:
+            qd[lay.rd + ch] += 1.0
+        for j in range(nc):
+            G0[off + j] += blk.be[j] * e + blk.bq[j] * src
+        G0[off:off + nc, off:off + nc] += blk.Ac
+        Ua[q] = sg * (blk.de * e + blk.dq * src + blk.dd * qd)
+        Ua[q, off:off + nc] += sg * blk.cc
+        up[q] = -sg * blk.dd * ydp[ch]
+        srcs.append(src)
+        off += nc
+    bp = np.zeros((W, m))
+    bp[:nx] = Bp
+    fd = np.zeros((m, W))
+    if direct is not None:
+        fd[:, lay.d:lay.d + nd] = direct
     X0 = np.zeros(M)
     if x0 is not None:
-        X0[:n] = x0
+        X0[:nx] = x0
     if r0 is not None:
-        y0 = C @ X0[:n]
-        off = n
-        for j, c in enumerate(ctrls):
-            m = c.Ac.shape[0]
-            if m == 2 and c.Dq != 0.0:  # filtered PID: f' = q - N f, f(0) = q(0)/N
-                ch = chans[j]
-                q0 = -y0[ch] if c.meas else r0[ch] - y0[ch]
-                X0[off + 1] = q0 / (-c.Ac[1, 1])
-            off += m
-    return _Case(AX, bp, br, cy, cyd, dyp, Ux, ur, up, X0)
+        a0 = np.zeros(W)
+        a0[:M] = X0
+        a0[lay.r:lay.r + ny] = r0
+        off = nx
+        for (blk, _ch, _sg), src in zip(units, srcs, strict=True):
+            nc = blk.Ac.shape[0]
+            for j in np.flatnonzero(blk.bq):  # a PID's filter: w' = q - N w, w(0) = q(0)/N
+                X0[off + j] = (src @ a0) / (-blk.Ac[j, j])
+            off += nc
+    return _Case(G0, bp, cy, Ua, up, fd, X0)
 
 
-def _zoh(AX: np.ndarray, Bin: np.ndarray, dt: float):
-    """Exact ZOH discretisation of ``X' = AX X + Bin v`` (v held): (Phi, Gamma)."""
-    M, q = AX.shape[0], Bin.shape[1]
-    G = np.zeros((M + q, M + q))
-    G[:M, :M] = AX * dt
-    G[:M, M:] = Bin * dt
-    E = expm(G)
-    return E[:M, :M], E[:M, M:]
+def _solve(L, b):
+    """Batched ``L x = b`` (``L`` [B, m, m], ``b`` [B, m, c]); m = 1 is a division; a singular
+    ``L`` (a weight vector making the algebraic loop ill-posed) gives non-finite rows."""
+    if L.shape[-1] == 1:
+        return b / L
+    try:
+        return np.linalg.solve(L, b)
+    except np.linalg.LinAlgError:
+        out = np.full(b.shape, np.nan)
+        for i in range(L.shape[0]):
+            try:
+                out[i] = np.linalg.solve(L[i], b[i])
+            except np.linalg.LinAlgError:
+                pass
+        return out
 
 
 def _per_case(x, B: int, name: str, shape_tail: tuple = ()) -> np.ndarray:
@@ -441,111 +510,227 @@ def _delays(input_delay, B):
         raise InputError(f"input_delay has shape {dl.shape}, expected scalar or ({B},)") from None
 
 
-def _weight_step(w, d1, d2, grad, n, a, policy, ghist, mw, flat_eps, damping, clip, lo, hi,
+def _weight_step(w, d1, d2, grad, n, na, policy, ghist, mw, flat_eps, damping, clip, lo, hi,
                  discarded):
-    """One weight update of every case: ``w <- w - alpha g`` (raw) or the modified policy (median
-    of the last ``mw`` gradients plus the damped flat-spot recursion (4.60)); a non-finite update
-    is discarded (counted in ``discarded``, in place); the guard ``clip`` after it.  Returns
-    ``(w, d1, d2)``: the new weights and the last two increments actually applied."""
+    """One weight update of every case: ``w <- w - alpha g`` (raw; ``na = -alpha[:, None]``) or
+    the modified policy (median of the last ``mw`` gradients plus the damped flat-spot
+    recursion (4.60)); a non-finite update is discarded (counted in ``discarded``, in place);
+    the guard ``clip`` after it.  Returns ``(w, d1, d2)``: the new weights and the last two
+    increments actually applied (the raw policy does not use them)."""
     if policy == "modified":
         ghist[:, :, n % mw] = grad
         gf = np.median(ghist[:, :, :min(n + 1, mw)], axis=2)
-        dw = -a[:, None] * gf + damping * ((1.0 - flat_eps) * d1 + flat_eps * d2)
+        dw = na * gf + damping * ((1.0 - flat_eps) * d1 + flat_eps * d2)
     else:
-        dw = -a[:, None] * grad
-    ok = np.all(np.isfinite(dw), axis=1)
-    discarded += ~ok
-    dw = np.where(ok[:, None], dw, 0.0)
+        dw = na * grad
+    ok = np.isfinite(dw).all(axis=1)
+    if not ok.all():
+        discarded += ~ok
+        dw = np.where(ok[:, None], dw, 0.0)
     w_new = w + dw
     if clip is not None:
-        w_new = np.clip(w_new, lo, hi)
-    return w_new, w_new - w, d1
+        w_new = np.minimum(np.maximum(w_new, lo), hi)
+    if policy == "modified":
+        return w_new, w_new - w, d1
+    return w_new, d1, d2
 
 
-def _run(t, dt, cases, k, *, alpha, w0, eps, clip, policy, median_window, flat_eps, damping,
-         r, di, g, dl, cost):
-    """Step the batch; ``r`` [B, ny, nt], ``di`` [B, nt], ``cost`` [ny] (e_inst weights)."""
+def _run(t, dt, cases, lay: _Layout, Sin, wid, k, *, alpha, w0, eps, clip, policy,
+         median_window, flat_eps, damping, r, d, g, dl, Cm):
+    """Step a batch of B cases (the one stepping code of every entry point).
+
+    ``r`` [B, ny, nt] (linear between samples), ``d`` [B, nd, nt] (held over a sample), ``g``
+    [B] input gains, ``dl`` [B] input delays (whole samples), ``Cm`` [m, ny] cost weights;
+    ``Sin`` [m, nu] unit -> plant input, ``wid`` [nu] unit -> weight.
+
+    Per sample t_n (weights w_n): the impulses of an ideal derivative (at t[0] a reference
+    switched on; with a delay, impulses of i reaching the plant), the right limits of u, i, p,
+    y, dy/dt, di/dt, the update, and the exact step to t_{n+1} with w_n held: the closed loop
+    ``a' = (G0 + bp P) a`` with the plant-input rows ``P = L^-1 (g S Ua + fd)``, ``L = I - g S
+    up`` (S: the weights per input; delayed: ``P = g [v] + fd``), exponentiated by
+    :func:`numeric.simulate.expm_taylor` in the coordinates that balance the first step's
+    generator, and recomputed when the weights change."""
     B = len(cases)
     nt = t.size
-    ny = cases[0].cy.shape[0]
-    M = cases[0].AX.shape[0]
-    Phi = np.empty((B, M, M))
-    Gam = np.empty((B, M, 1 + ny))
-    for b, cs in enumerate(cases):
-        Phi[b], Gam[b] = _zoh(cs.AX, np.concatenate([cs.bp[:, None], cs.br], axis=1), dt)
-    AX = np.stack([c.AX for c in cases])
+    M, W, ny, nd, nv = lay.M, lay.W, lay.ny, lay.nd, lay.nv
+    m, nu = Sin.shape
+    G0 = np.stack([c.G0 for c in cases])
     bp = np.stack([c.bp for c in cases])
-    br = np.stack([c.br for c in cases])
     cy = np.stack([c.cy for c in cases])
-    cyd = np.stack([c.cyd for c in cases])
-    dyp = np.stack([c.dyp for c in cases])
-    Ux = np.stack([c.Ux for c in cases])
-    ur = np.stack([c.ur for c in cases])
+    Ua = np.stack([c.Ua for c in cases])
     up = np.stack([c.up for c in cases])
+    fd = np.stack([c.fd for c in cases])
+    # rows over a of y, dy/dt (without p), u (without p), du/dt (without the p and dp/dt
+    # terms) and of the held inputs added to p
+    R = np.concatenate([cy, cy @ G0, Ua, Ua @ G0, fd], axis=1)
+    o1, o2, o3, o4 = ny, 2 * ny, 2 * ny + nu, 2 * ny + 2 * nu
+    dyp = cy @ bp  # [B, ny, m]
+    uxbp = Ua @ bp  # [B, nu, m]
+    Urd = Ua[:, :, lay.rd:lay.rd + ny]  # an ideal derivative on the error: the kick's gain
+    has_up = bool(np.any(up != 0.0))
+    Sw = np.zeros((k, nu))
+    Sw[wid, np.arange(nu)] = 1.0
+    inp = np.argmax(Sin, axis=0)
+    Skm = (Sw[:, None, :] * Sin[None, :, :]).reshape(k * m, nu).T.copy()
+    one_input = m == 1
+    plain = one_input and nu == k and bool(np.all(wid == np.arange(k)))  # units = candidates
     w = _per_case(w0, B, "w0", (k,)).copy()
     a = _per_case(alpha, B, "alpha")
+    na = -a[:, None]
     lo, hi = (None, None) if clip is None else (float(clip[0]), float(clip[1]))
     mw = int(median_window)
-    Y = np.empty((B, ny, nt))
-    I_ = np.empty((B, nt))
-    P = np.empty((B, nt))
-    U = np.empty((B, k, nt))
-    W = np.empty((B, k, nt))
+    gc = g[:, None]
+    gUa = Ua * g[:, None, None]
+    gup = up * g[:, None, None]
+    eye = np.eye(m)
+    delayed = dl > 0
+    anyd, alld = bool(delayed.any()), bool(delayed.all())
+    nod = ~delayed
+    dcol = delayed[:, None]
+    G0dt, bpdt = G0 * dt, bp * dt
+    Pdel = fd.copy()  # delayed cases: p = g v + fd a (constant rows)
+    if nv:
+        Pdel[:, np.arange(m), lay.v + np.arange(m)] += gc
+
+    def mixing(wk):  # [B, m, nu]: the weight of each unit on its plant input
+        wq = (wk if plain else wk[:, wid])[:, None, :]
+        return wq if one_input else Sin[None] * wq
+
+    def rows_p(S, L, idx=slice(None)):  # [B, m, W]: p = P a, the loop closed (no delay)
+        P = S @ gUa[idx] + fd[idx]
+        return P if L is None else _solve(L, P)
+
+    S = mixing(w)
+    L = eye - S @ gup if has_up else None
+    if has_up and np.any(nod & (np.abs(np.linalg.det(L)) < 1e-12)):
+        raise InputError("the loop is ill-posed (algebraic loop: det(I - g S C B Kd) = 0)")
+    P = np.where(delayed[:, None, None], Pdel, rows_p(S, L)) if anyd else rows_p(S, L)
+    # balanced coordinates a = sc a_b, once, from the first step's generator (expm's
+    # balancing; any diagonal similarity is exact): every row and column is transformed here
+    sc = expm_scaling(G0dt + bpdt @ P)
+    col, row = sc[:, None, :], sc[:, :, None]
+    G0dt, bpdt, bp = G0dt * col / row, bpdt / row, bp / row
+    R, gUa, Ua, fd, Pdel, P = R * col, gUa * col, Ua * col, fd * col, Pdel * col, P * col
+    Phi = expm_taylor(G0dt + bpdt @ P)
+    PhiX = np.ascontiguousarray(Phi[:, :M])
+    wphi = w.copy()
+    frozen = bool(np.all(a == 0.0)) or alld  # the step matrix never changes
+    # exogenous part of a per sample: [r, d, v, dr/dt, dv/dt] (v filled in the loop)
+    ext = np.zeros((nt, B, W - M, 1))
+    ext[:, :, :ny, 0] = np.moveaxis(r, 2, 0)
+    ext[:, :, ny:ny + nd, 0] = np.moveaxis(d, 2, 0)
+    ext[:, :, lay.rd - M:lay.rd - M + ny, 0] = np.moveaxis(signal_slopes(r, dt), 2, 0)
+    ext /= sc[None, :, M:, None]
+    scv, scvd = sc[:, lay.v:lay.v + nv], sc[:, lay.vd:lay.vd + nv]
+    rn = np.ascontiguousarray(np.moveaxis(r, 2, 0))  # [nt, B, ny]
+    Y = np.empty((nt, B, ny))
+    I_ = np.empty((nt, B, m))
+    P_ = np.empty((nt, B, m))
+    U = np.empty((nt, B, k * m))
+    Wt = np.empty((nt, B, k))
     discarded = np.zeros(B, dtype=int)
-    X = np.stack([c.X0 for c in cases])
-    L = int(dl.max()) + 1  # circular buffers of i and di/dt: slot (n mod L) holds sample n
-    ibuf = np.zeros((B, L))
-    dbuf = np.zeros((B, L))
+    aug = np.empty((B, W, 1))
+    aug[:, :M, 0] = np.stack([c.X0 for c in cases]) / sc[:, :M]
+    Lb = int(dl.max()) + 1  # circular buffers: slot (n mod Lb) holds sample n
+    ip = np.zeros((B, Lb, m))  # i at t_n (right limit)
+    im = np.zeros((B, Lb, m))  # i at t_n^- (left limit: the weights of the step before)
+    ai = np.zeros((B, Lb, m))  # impulse areas of i at t_n (delayed cases)
     ar = np.arange(B)
-    nodelay = dl == 0
+    r0 = r[:, :, 0]
+    pending = bool(np.any(Urd != 0.0) and np.any(r0 != 0.0))  # the t[0] kick
     ghist = np.zeros((B, k, mw))
     d1 = np.zeros((B, k))  # Δ(t)
     d2 = np.zeros((B, k))  # Δ(t-1)
+    v0 = vdot = ok = jj = None
     with np.errstate(all="ignore"):  # a diverging law overflows: reported, not raised
         for n in range(nt):
-            rk = r[:, :, n]
-            dk = di[:, n]
-            W[:, :, n] = w
-            slot = n % L
-            old = (n - dl) % L
-            u0 = np.einsum("bkm,bm->bk", Ux, X) + np.einsum("bkj,bj->bk", ur, rk)
-            wu0 = np.sum(w * u0, axis=1)
-            wup = np.sum(w * up, axis=1)
-            # i = wu0 + wup p,  p = g i_{n-d} + d_i  (d = 0: algebraic, solved exactly)
-            past = np.where(n - dl >= 0, ibuf[ar, old], 0.0)
-            p_del = g * past + dk
-            i_k = np.where(nodelay, (wu0 + wup * dk) / (1.0 - g * wup), wu0 + wup * p_del)
-            ibuf[:, slot] = i_k
-            p_k = np.where(nodelay, g * i_k + dk, p_del)
-            u_k = u0 + up * p_k[:, None]
-            y_k = np.einsum("bjm,bm->bj", cy, X)
-            yd = np.einsum("bjm,bm->bj", cyd, X) + dyp * p_k[:, None]
-            Y[:, :, n] = y_k
-            I_[:, n] = i_k
-            P[:, n] = p_k
-            U[:, :, n] = u_k
+            aug[:, M:] = ext[n]
+            S = mixing(w)
+            if has_up:
+                L = eye - S @ gup
+            if anyd:  # the delay line: i(t - d dt) linear over the step, from the buffers
+                jj = n - dl
+                ok = (jj >= 0)[:, None] & dcol
+                v0 = np.where(ok, ip[ar, jj % Lb], 0.0)
+                vdot = (np.where(ok, im[ar, (jj + 1) % Lb], 0.0) - v0) / dt
+                aug[:, lay.v:lay.v + m, 0] = v0 / scv
+                aug[:, lay.vd:lay.vd + m, 0] = vdot / scvd
+            if pending:  # impulses at t_n: the state jump x += B (area of the plant input)
+                Au = (Urd @ r0[:, :, None]) if n == 0 else np.zeros((B, nu, 1))
+                Ap = np.zeros((B, m, 1))
+                if n == 0 and not alld:  # the reference kick, the algebraic loop solved
+                    Ak = gc[:, :, None] * (S @ Au)
+                    Ap = np.where(nod[:, None, None], Ak if L is None else _solve(L, Ak), 0.0)
+                if anyd:
+                    Ap = np.where(ok[:, :, None], gc[:, :, None] * ai[ar, jj % Lb][:, :, None],
+                                  Ap)
+                aug[:, :M] += bp[:, :M] @ Ap
+                if anyd:
+                    ai[:, n % Lb] = np.where(dcol, (S @ (Au + up @ Ap))[:, :, 0], 0.0)
+                    pending = bool(np.any(ai != 0.0))
+                else:
+                    pending = False
+            O = R @ aug
+            U0 = O[:, o2:o3]
+            p = gc * (S @ U0)[:, :, 0] + O[:, o4:, 0]
+            if L is not None and not alld:
+                p = _solve(L, p[:, :, None])[:, :, 0]
+            if anyd:
+                p = np.where(dcol, gc * v0 + O[:, o4:, 0], p)
+            pc = p[:, :, None]
+            u = (U0 + up @ pc)[:, :, 0] if has_up else U0[:, :, 0]
+            yd = O[:, o1:o2, 0] + (dyp @ pc)[:, :, 0]
             # law: d e_inst/dt and di/dt (weights frozen over the sample)
-            Xd = (np.einsum("bij,bj->bi", AX, X) + bp * p_k[:, None]
-                  + np.einsum("bmj,bj->bm", br, rk))
-            wud0 = np.sum(w * np.einsum("bkm,bm->bk", Ux, Xd), axis=1)
-            # dp/dt = g (di/dt)_{n-d}; d = 0: di/dt = wud0 + wup g di/dt
-            dpast = np.where(n - dl >= 0, dbuf[ar, old], 0.0)
-            didt = np.where(nodelay, wud0 / (1.0 - g * wup), wud0 + wup * g * dpast)
-            dbuf[:, slot] = didt
-            dedt = np.sum(cost * (y_k - rk) * yd, axis=1)
-            grad = u_k * _regdiv(dedt, didt, eps)[:, None]
-            w, d1, d2 = _weight_step(w, d1, d2, grad, n, a, policy, ghist, mw, flat_eps,
+            du = O[:, o3:o4] + uxbp @ pc
+            didt = (S @ du)[:, :, 0]
+            if L is not None:
+                if anyd:  # delayed: dp/dt = g dv/dt
+                    dl_ = (S @ (du + up @ (gc * vdot)[:, :, None]))[:, :, 0]
+                if not alld:  # no delay: dp/dt = g di/dt, algebraic
+                    didt = _solve(L, didt[:, :, None])[:, :, 0]
+                if anyd:
+                    didt = np.where(dcol, dl_, didt)
+            y = O[:, :o1, 0]
+            ye = (y - rn[n]) * yd
+            dedt = ye if ny == 1 and one_input else ye @ Cm.T  # [B, m]
+            if ny == 1 and one_input and Cm[0, 0] != 1.0:
+                dedt = dedt * Cm[0, 0]
+            ratio = _regdiv(dedt, didt, eps)
+            grad = u * ratio if plain else (u * ratio[:, inp]) @ Sw.T  # [B, k]
+            i_n = (S @ u[:, :, None])[:, :, 0]
+            Y[n] = y
+            I_[n] = i_n
+            P_[n] = p
+            U[n] = u if plain else u @ Skm
+            Wt[n] = w
+            if not frozen and (w != wphi).any():  # the step matrix of w_n
+                chg = nod & (w != wphi).any(axis=1) if anyd else None
+                if chg is None or chg.all():
+                    Phi = expm_taylor(G0dt + bpdt @ rows_p(S, L))
+                else:
+                    Phi[chg] = expm_taylor(G0dt[chg] + bpdt[chg] @ rows_p(
+                        S[chg], None if L is None else L[chg], chg))
+                PhiX = np.ascontiguousarray(Phi[:, :M])
+                wphi = w
+            if anyd:  # i at t_{n+1}^- (the end of this step, weights w_n) for the delay line
+                am = Phi @ aug
+                um = Ua @ am + up @ (Pdel @ am)
+                im[:, (n + 1) % Lb] = (S @ um)[:, :, 0]
+                ip[:, n % Lb] = i_n
+                aug[:, :M] = am[:, :M]
+            else:
+                np.matmul(PhiX, aug, out=aug[:, :M])
+            w, d1, d2 = _weight_step(w, d1, d2, grad, n, na, policy, ghist, mw, flat_eps,
                                      damping, clip, lo, hi, discarded)
-            X = (np.einsum("bij,bj->bi", Phi, X) + Gam[:, :, 0] * p_k[:, None]
-                 + np.einsum("bmj,bj->bm", Gam[:, :, 1:], rk))
+    Y = np.moveaxis(Y, 0, 2)
     bad = ~np.all(np.isfinite(Y), axis=1)
     diverged_at = np.where(bad.any(axis=1), bad.argmax(axis=1), -1)
-    settings = dict(alpha=a.tolist(), w0=W[:, :, 0].tolist(), eps=eps, clip=clip,
+    settings = dict(alpha=a.tolist(), w0=Wt[0].tolist(), eps=eps, clip=clip,
                     policy=policy, median_window=mw, flat_eps=flat_eps, damping=damping,
-                    dt=dt, input_gain=g.tolist(), input_delay=dl.tolist(),
-                    cost=list(map(float, cost)), regularisation="x*y/(y^2+eps^2)")
-    return dict(t=t, y=Y, i=I_, p=P, e=r - Y, u=U, w=W, discarded=discarded,
-                diverged_at=diverged_at, settings=settings)
+                    dt=dt, regularisation="x*y/(y^2+eps^2)", model=_MODEL)
+    return dict(t=t, y=Y, i=np.moveaxis(I_, 0, 2), p=np.moveaxis(P_, 0, 2), e=r - Y,
+                u=np.moveaxis(U.reshape(nt, B, k, m), 0, 3), w=np.moveaxis(Wt, 0, 2),
+                discarded=discarded, diverged_at=diverged_at, settings=settings)
 
 
 def simulate_adaptive(plants, candidates, t, *, alpha=1.0, w0=1.0, eps: float = 1e-6,
@@ -583,26 +768,37 @@ def simulate_adaptive(plants, candidates, t, *, alpha=1.0, w0=1.0, eps: float = 
     for name, lst in (("plants", plants), ("candidates", cand_lists)):
         if len(lst) not in (1, B):
             raise InputError(f"{name}: got {len(lst)} cases, expected 1 or {B}")
-    plants = plants * B if len(plants) == 1 else plants
-    cand_lists = cand_lists * B if len(cand_lists) == 1 else cand_lists
     ctrls = [[_ctrl(c) for c in cl] for cl in cand_lists]
     ss = []
     for p in plants:
         if not _is_pair(p):
             raise InputError("a plant must be a (num, den) pair of coefficient lists")
         ss.append(_plant_ss(p))
-    M = max(ss[b][0].shape[0] + sum(c.Ac.shape[0] for c in ctrls[b]) for b in range(B))
-    cases = [_case(*ss[b], ctrls[b], M) for b in range(B)]
     g = _per_case(input_gain, B, "input_gain")
     dl = _delays(input_delay, B)
     r = _sig(reference, B, nt, t, "reference")[:, None, :]
-    di = _sig(input_disturbance, B, nt, t, "input_disturbance")
-    out = _run(t, dt, cases, k, alpha=alpha, w0=w0, eps=eps, clip=clip, policy=policy,
-               median_window=median_window, flat_eps=flat_eps, damping=damping, r=r, di=di,
-               g=g, dl=dl, cost=np.ones(1))
-    out["y"] = out["y"][:, 0]
-    out["e"] = out["e"][:, 0]
-    out["settings"]["noise"] = nrec
+    di = _sig(input_disturbance, B, nt, t, "input_disturbance")[:, None, :]
+    M = max(ss[b % len(ss)][0].shape[0] + sum(c.Ac.shape[0] for c in ctrls[b % len(ctrls)])
+            for b in range(B))
+    lay = _Layout(M, 1, 1, 1 if np.any(dl) else 0)
+    built = {}
+    cases = []
+    for b in range(B):
+        key = (b % len(ss), b % len(ctrls))
+        if key not in built:
+            A, Bm, C = ss[key[0]]
+            built[key] = _assemble(A, Bm, C, np.zeros((A.shape[0], 1)),
+                                   [(c, 0, 1.0) for c in ctrls[key[1]]], lay,
+                                   direct=np.ones((1, 1)))
+        cases.append(built[key])
+    out = _run(t, dt, cases, lay, np.ones((1, k)), np.arange(k), k, alpha=alpha, w0=w0,
+               eps=eps, clip=clip, policy=policy, median_window=median_window,
+               flat_eps=flat_eps, damping=damping, r=r, d=di, g=g, dl=dl, Cm=np.ones((1, 1)))
+    for name in ("y", "e", "i", "p"):
+        out[name] = out[name][:, 0]
+    out["u"] = out["u"][:, :, 0]
+    out["settings"].update(input_gain=g.tolist(), input_delay=dl.tolist(), cost=[1.0],
+                           noise=nrec)
     return AdaptiveResult(**out)
 
 
@@ -654,8 +850,8 @@ def simulate_adaptive_cips_designs(designs, t, *, params=None, set: str = "exact
     (5.150), as (5.163)) or ``"linearised"`` (the exact linearisation without friction, with the
     θ -> x'' coupling: the plant Tables 5.7-5.8 regenerate with).  ``theta0`` scalar or [B]; the
     other keywords and the result as :func:`simulate_adaptive_cips`.  With ``alpha = 0`` and
-    w = 1 this is the two-loop PID with the summed gains (O(dt) from
-    :func:`numeric.cips.simulate_two_loop`, which is continuous; tested).
+    weights w this is the two-loop PID with the weighted summed gains (equal to
+    :func:`numeric.cips.simulate_two_loop` to rounding; tested).
     """
     designs = list(designs)
     if not designs:
@@ -683,8 +879,7 @@ def _cips(groups, t, label, *, params, set, model, theta0, x0, cost, alpha, w0, 
           input_delay, kick, noise) -> AdaptiveResult:
     """Shared core of the two CIPS entry points: candidate n is the sum of the single-loop
     controllers ``groups[n] = [(PID, channel), ...]`` (channel 0 = x with sign -1, 1 = θ with
-    sign +1); the output rows of a group are summed (each is linear in the state, the
-    references and the plant input, so the sum is exact)."""
+    sign +1): units of one weight, summed by the mixing."""
     from numeric.cips import linear_model  # local: cips is heavy (sympy lambdify at import)
 
     t, dt = uniform_grid(t)
@@ -710,64 +905,40 @@ def _cips(groups, t, label, *, params, set, model, theta0, x0, cost, alpha, w0, 
     if not (np.all(np.isfinite(th0)) and np.isfinite(float(x0))):
         raise InputError("theta0 and x0 must be finite")
     flat = [(c, ch) for grp in groups for c, ch in grp]
-    ctrls = [_ctrl(c) for c, _ in flat]
-    chans = [ch for _, ch in flat]
-    signs = [-1.0 if ch == 0 else 1.0 for ch in chans]
-    owner = np.repeat(np.arange(len(groups)), [len(g) for g in groups])
+    units = [(_ctrl(c), ch, -1.0 if ch == 0 else 1.0) for c, ch in flat]
+    owner = np.repeat(np.arange(len(groups)), [len(g_) for g_ in groups])
     k = len(groups)
-    M = A.shape[0] + sum(c.Ac.shape[0] for c in ctrls)
+    g = _per_case(input_gain, B, "input_gain")
+    dl = _delays(input_delay, B)
+    di = _sig(input_disturbance, B, nt, t, "input_disturbance")[:, None, :]
+    lay = _Layout(A.shape[0] + sum(u[0].Ac.shape[0] for u in units), 2, 1,
+                  1 if np.any(dl) else 0)
     cases, built = [], {}
     for b in range(B):
         key = float(th0[b])
         if key not in built:
             X0 = np.zeros(A.shape[0])
             X0[0], X0[2] = float(x0), key  # state (x, xd, theta, thetad)
-            cs = _case(A, Bm, C, ctrls, M, chans=chans, signs=signs, x0=X0,
-                       r0=None if kick else np.zeros(2))
-            if len(flat) != k:
-                def summed(a, cs=cs):
-                    return np.stack([a[owner == n].sum(axis=0) for n in range(k)])
-                cs = _Case(cs.AX, cs.bp, cs.br, cs.cy, cs.cyd, cs.dyp, summed(cs.Ux),
-                           summed(cs.ur), summed(cs.up), cs.X0)
-            built[key] = cs
+            built[key] = _assemble(A, Bm, C, np.zeros((A.shape[0], 1)), units, lay,
+                                   direct=np.ones((1, 1)), x0=X0,
+                                   r0=None if kick else np.zeros(2))
         cases.append(built[key])
-    g = _per_case(input_gain, B, "input_gain")
-    dl = _delays(input_delay, B)
-    di = _sig(input_disturbance, B, nt, t, "input_disturbance")
     r = np.zeros((B, 2, nt))
-    out = _run(t, dt, cases, k, alpha=alpha, w0=w0, eps=eps, clip=clip, policy=policy,
-               median_window=median_window, flat_eps=flat_eps, damping=damping, r=r, di=di,
-               g=g, dl=dl, cost=cost)
-    out["settings"].update(plant=f"numeric.cips.linear_model(model={model!r})", set=set,
+    out = _run(t, dt, cases, lay, np.ones((1, len(units))), owner, k, alpha=alpha, w0=w0,
+               eps=eps, clip=clip, policy=policy, median_window=median_window,
+               flat_eps=flat_eps, damping=damping, r=r, d=di, g=g, dl=dl, Cm=cost[None, :])
+    out["i"] = out["i"][:, 0]
+    out["p"] = out["p"][:, 0]
+    out["u"] = out["u"][:, :, 0]
+    out["settings"].update(input_gain=g.tolist(), input_delay=dl.tolist(),
+                           cost=list(map(float, cost)),
+                           plant=f"numeric.cips.linear_model(model={model!r})", set=set,
                            theta0=float(th0[0]) if np.all(th0 == th0[0]) else th0.tolist(),
                            x0=float(x0), kick=bool(kick), noise=nrec, candidates=label)
     return AdaptiveResult(**out)
 
 
 # ------------------------------------------------------------------- several plant inputs
-@dataclass
-class _MimoCase:
-    """The augmented loop with m plant inputs (one per area) and nd exogenous inputs:
-    ``X' = AX X + bp p + br r + bd d``; ``y = cy X``; ``dy/dt = cyd X + dyp p + dyd d``;
-    unit outputs ``u = Ux X + ur r + up p + ud d``; unit q has weight ``wid[q]`` and feeds
-    plant input ``inp[q]``."""
-
-    AX: np.ndarray  # [M, M]
-    bp: np.ndarray  # [M, m]
-    br: np.ndarray  # [M, ny]
-    bd: np.ndarray  # [M, nd]
-    cy: np.ndarray  # [ny, M]
-    cyd: np.ndarray  # [ny, M]
-    dyp: np.ndarray  # [ny, m]
-    dyd: np.ndarray  # [ny, nd]
-    Ux: np.ndarray  # [nu, M]
-    ur: np.ndarray  # [nu, ny]
-    up: np.ndarray  # [nu, m]
-    ud: np.ndarray  # [nu, nd]
-    inp: np.ndarray  # [nu]
-    wid: np.ndarray  # [nu]
-
-
 def _matrix(x, name: str, shape: tuple) -> np.ndarray:
     """A finite float matrix of the given shape (None in ``shape`` = any size)."""
     try:
@@ -783,43 +954,6 @@ def _matrix(x, name: str, shape: tuple) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise InputError(f"{name} must be finite")
     return a
-
-
-def _mimo_case(A, Bu, C, E, units, x0=None) -> tuple[_MimoCase, np.ndarray]:
-    """``units``: list of ``(_Ctrl, channel, sign, input, weight)``; controller states start
-    at 0 (the loops below start at rest)."""
-    nx, m = Bu.shape
-    ny, nd = C.shape[0], E.shape[1]
-    M = nx + sum(c.Ac.shape[0] for c, *_ in units)
-    nu = len(units)
-    AX = np.zeros((M, M))
-    AX[:nx, :nx] = A
-    bp = np.zeros((M, m))
-    bp[:nx] = Bu
-    bd = np.zeros((M, nd))
-    bd[:nx] = E
-    br = np.zeros((M, ny))
-    cy = np.zeros((ny, M))
-    cy[:, :nx] = C
-    cyd = np.zeros((ny, M))
-    cyd[:, :nx] = C @ A
-    dyp, dyd = C @ Bu, C @ E
-    Ux = np.zeros((nu, M))
-    ur = np.zeros((nu, ny))
-    up = np.zeros((nu, m))
-    ud = np.zeros((nu, nd))
-    off = nx
-    for q, (c, ch, sg, _inp, _w) in enumerate(units):
-        kd = _stamp(c, ch, sg, off, q, AX, br, Ux, ur, cy, cyd)
-        up[q] = kd * dyp[ch]
-        ud[q] = kd * dyd[ch]
-        off += c.Ac.shape[0]
-    X0 = np.zeros(M)
-    if x0 is not None:
-        X0[:nx] = x0
-    inp = np.array([u[3] for u in units], dtype=int)
-    wid = np.array([u[4] for u in units], dtype=int)
-    return _MimoCase(AX, bp, br, bd, cy, cyd, dyp, dyd, Ux, ur, up, ud, inp, wid), X0
 
 
 def _sig3(x, B: int, rows: int, nt: int, t, name: str) -> np.ndarray:
@@ -846,81 +980,6 @@ def _sig3(x, B: int, rows: int, nt: int, t, name: str) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise InputError(f"{name} must be finite")
     return np.array(np.broadcast_to(a, (B, rows, nt)), dtype=float)
-
-
-def _run_mimo(t, dt, cs: _MimoCase, X0, k, m, *, alpha, w0, eps, clip, policy, median_window,
-              flat_eps, damping, r, d, Cm, B):
-    """Step a batch of B runs of one MIMO loop (shared matrices; alpha, w0, r, d per run).
-
-    Per sample: unit outputs ``u_q``; mixed signals ``i_j = sum_{q -> j} w_{n(q)} u_q``
-    (solved with the ideal-derivative algebraic part, ``(I - S up) i = S u0``); plant input
-    ``p = i``; area rates ``d e_inst,j/dt = sum_c Cm[j, c] (y_c - r_c) dy_c/dt``;
-    ``g_n = sum_{q: n(q) = n} u_q (d e_inst,j(q)/dt)/(di_j(q)/dt)`` (regularised)."""
-    nt = t.size
-    ny, M = cs.cy.shape
-    nu = cs.Ux.shape[0]
-    Phi, Gam = _zoh(cs.AX, np.concatenate([cs.bp, cs.br, cs.bd], axis=1), dt)
-    Gp, Gr, Gd = Gam[:, :m], Gam[:, m:m + ny], Gam[:, m + ny:]
-    w = _per_case(w0, B, "w0", (k,)).copy()
-    a = _per_case(alpha, B, "alpha")
-    lo, hi = (None, None) if clip is None else (float(clip[0]), float(clip[1]))
-    mw = int(median_window)
-    # selection matrices: unit q -> input inp[q], weight wid[q]
-    Sin = np.zeros((m, nu))
-    Sin[cs.inp, np.arange(nu)] = 1.0
-    Sw = np.zeros((k, nu))
-    Sw[cs.wid, np.arange(nu)] = 1.0
-    eye = np.eye(m)
-    Y = np.empty((B, ny, nt))
-    I_ = np.empty((B, m, nt))
-    U = np.empty((B, k, m, nt))
-    W = np.empty((B, k, nt))
-    discarded = np.zeros(B, dtype=int)
-    X = np.broadcast_to(X0, (B, M)).copy()
-    ghist = np.zeros((B, k, mw))
-    d1 = np.zeros((B, k))
-    d2 = np.zeros((B, k))
-    has_up = bool(np.any(cs.up != 0.0))
-    with np.errstate(all="ignore"):
-        for n in range(nt):
-            rk = r[:, :, n]
-            dk = d[:, :, n]
-            W[:, :, n] = w
-            wq = w[:, cs.wid]  # [B, nu] weight of each unit
-            S = Sin[None] * wq[:, None, :]  # [B, m, nu]
-            u0 = X @ cs.Ux.T + rk @ cs.ur.T + dk @ cs.ud.T  # [B, nu]
-            wu0 = np.einsum("bjq,bq->bj", S, u0)
-            if has_up:
-                Lm = eye[None] - S @ cs.up[None]  # [B, m, m]
-                i_k = np.linalg.solve(Lm, wu0[:, :, None])[:, :, 0]
-            else:
-                i_k = wu0
-            p_k = i_k
-            u_k = u0 + p_k @ cs.up.T
-            y_k = X @ cs.cy.T
-            yd = X @ cs.cyd.T + p_k @ cs.dyp.T + dk @ cs.dyd.T
-            Y[:, :, n] = y_k
-            I_[:, :, n] = i_k
-            U[:, :, :, n] = np.einsum("kq,jq,bq->bkj", Sw, Sin, u_k)
-            Xd = X @ cs.AX.T + p_k @ cs.bp.T + rk @ cs.br.T + dk @ cs.bd.T
-            wud0 = np.einsum("bjq,bq->bj", S, Xd @ cs.Ux.T)
-            if has_up:
-                didt = np.linalg.solve(Lm, wud0[:, :, None])[:, :, 0]
-            else:
-                didt = wud0
-            dedt = ((y_k - rk) * yd) @ Cm.T  # [B, m]: d e_inst,j/dt of each area
-            ratio = _regdiv(dedt, didt, eps)  # [B, m]
-            grad = (u_k * ratio[:, cs.inp]) @ Sw.T  # [B, k]
-            w, d1, d2 = _weight_step(w, d1, d2, grad, n, a, policy, ghist, mw, flat_eps,
-                                     damping, clip, lo, hi, discarded)
-            X = X @ Phi.T + p_k @ Gp.T + rk @ Gr.T + dk @ Gd.T
-    bad = ~np.all(np.isfinite(Y), axis=1)
-    diverged_at = np.where(bad.any(axis=1), bad.argmax(axis=1), -1)
-    settings = dict(alpha=a.tolist(), w0=W[:, :, 0].tolist(), eps=eps, clip=clip,
-                    policy=policy, median_window=mw, flat_eps=flat_eps, damping=damping,
-                    dt=dt, regularisation="x*y/(y^2+eps^2)")
-    return dict(t=t, y=Y, i=I_, p=I_.copy(), e=r - Y, u=U, w=W, discarded=discarded,
-                diverged_at=diverged_at, settings=settings)
 
 
 def _mimo_candidates(candidates, m: int) -> list[list]:
@@ -978,7 +1037,9 @@ def simulate_adaptive_mimo(A, B, C, candidates, t, *, measure, cost=None, E=None
       see its ACE); or an [m, ny] matrix ``Cm`` of non-negative weights, ``e_inst,j = sum_c
       Cm[j, c] (r_c - y_c)^2/2``;
     * ``disturbance``: d, scalar, [nt], [nd, nt] or [B, nd, nt], held over each sample (a step
-      on a grid point is therefore exact); ``reference``: scalar, [nt], [ny, nt] or [B, ny, nt];
+      on a grid point is therefore exact); ``reference``: scalar, [nt], [ny, nt] or [B, ny, nt],
+      linear between samples (an ideal derivative on the error sees its slope and the kick of
+      a nonzero ``r[0]``);
     * ``x0``: initial plant state (controller states start at 0); the other keywords as
       :func:`simulate_adaptive` (no input gain or delay here).  B runs of the *same* plant
       (batch from ``alpha`` [B], ``w0`` [B, k], ``disturbance`` / ``reference`` [B, ...]).
@@ -991,7 +1052,8 @@ def simulate_adaptive_mimo(A, B, C, candidates, t, *, measure, cost=None, E=None
     ``d e_inst,j/dt = sum_c Cm[j, c] (y_c - r_c) dy_c/dt`` with ``dy/dt = C A x + C B p + C E d``
     from the model, ``dU_j/dt`` from the controllers' models (weights frozen over a sample),
     the same regularised division.  With one input this is :func:`simulate_adaptive`'s law
-    (tested equal to rounding).  With ``alpha = 0`` it is the fixed-sum MIMO loop sampled at dt.
+    (tested equal to rounding).  With ``alpha = 0`` it is the fixed-sum MIMO loop (the
+    continuous loop; the two-area LFC equals :func:`numeric.lfc.simulate_lfc` to rounding).
 
     Result (:class:`AdaptiveResult`): ``y``, ``e`` [B, ny, nt]; ``i``, ``p`` [B, m, nt] (no
     gain or delay: p = i); ``u`` [B, k, m, nt]; ``w`` [B, k, nt]; ``discarded``, ``diverged_at``
@@ -1028,17 +1090,21 @@ def simulate_adaptive_mimo(A, B, C, candidates, t, *, measure, cost=None, E=None
     k = len(per[0])
     if x0 is not None:
         x0 = _matrix(x0, "x0", (nx,))
-    units = [(_ctrl(per[j][n]), meas[j], 1.0, j, n) for j in range(m) for n in range(k)]
-    cs, X0 = _mimo_case(A, Bu, Cy, Em, units, x0)
+    units = [(_ctrl(per[j][n]), meas[j], 1.0) for j in range(m) for n in range(k)]
+    Sin = np.zeros((m, m * k))
+    Sin[np.repeat(np.arange(m), k), np.arange(m * k)] = 1.0
+    wid = np.tile(np.arange(k), m)
     Bn = max(np.shape(w0)[0] if np.ndim(w0) == 2 else 1,
              np.shape(alpha)[0] if np.ndim(alpha) == 1 else 1,
              np.shape(disturbance)[0] if np.ndim(disturbance) == 3 else 1,
              np.shape(reference)[0] if np.ndim(reference) == 3 else 1)
     r = _sig3(reference, Bn, ny, nt, t, "reference")
     d = _sig3(disturbance, Bn, nd, nt, t, "disturbance")
-    out = _run_mimo(t, dt, cs, X0, k, m, alpha=alpha, w0=w0, eps=eps, clip=clip,
-                    policy=policy, median_window=median_window, flat_eps=flat_eps,
-                    damping=damping, r=r, d=d, Cm=Cm, B=Bn)
+    lay = _Layout(nx + sum(u[0].Ac.shape[0] for u in units), ny, nd, 0)
+    case = _assemble(A, Bu, Cy, Em, units, lay, x0=x0)
+    out = _run(t, dt, [case] * Bn, lay, Sin, wid, k, alpha=alpha, w0=w0, eps=eps, clip=clip,
+               policy=policy, median_window=median_window, flat_eps=flat_eps, damping=damping,
+               r=r, d=d, g=np.ones(Bn), dl=np.zeros(Bn, dtype=int), Cm=Cm)
     out["settings"].update(measure=meas, cost=Cm.tolist(), inputs=m,
                            law="g_n = sum_j u_nj (d e_inst,j/dt)/(dU_j/dt)")
     return AdaptiveResult(**out)

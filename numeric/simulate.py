@@ -60,6 +60,7 @@ drive it further into saturation (conditional integration).
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass
@@ -71,7 +72,8 @@ import scipy.signal
 from derive.errors import InputError
 from numeric.validate import coefficients, finite, signal_array, uniform_grid
 
-__all__ = ["PID", "SimResult", "simulate", "plant_realisation", "closed_loop_tf", "expm"]
+__all__ = ["PID", "PIDBlock", "SimResult", "simulate", "plant_realisation", "pid_realisation",
+           "closed_loop_tf", "expm", "expm_scaling", "expm_taylor", "signal_slopes"]
 
 _DERIVATIVES = ("error", "measurement")
 _ANTI_WINDUP = ("none", "clamp")
@@ -235,18 +237,55 @@ class _Loop:
     iz: int
 
 
+@dataclass(frozen=True)
+class PIDBlock:
+    """A PID as an LTI block on its inputs ``e`` (the error), ``q`` (the derivative's source:
+    ``e``, or ``-y`` on the measurement) and ``dq/dt``::
+
+        xc' = Ac xc + be e + bq q,    u = cc xc + de e + dq q + dd dq/dt.
+
+    States: the integrator ``z`` (index 0), ``z' = e``; with a filter (``N`` and ``Kd != 0``)
+    also ``w`` (index 1), ``w' = q - N w`` and ``u_D = Kd N (q - N w)``; an ideal derivative
+    is ``u_D = Kd dq/dt`` (``dd = Kd``, no state).  ``measurement``: ``q = -y``."""
+
+    Ac: np.ndarray
+    be: np.ndarray
+    bq: np.ndarray
+    cc: np.ndarray
+    de: float
+    dq: float
+    dd: float
+    measurement: bool
+
+
+def pid_realisation(pid: PID) -> PIDBlock:
+    """The controller of ``pid`` as a :class:`PIDBlock` (the one realisation of every PID
+    form: :func:`simulate` closes the loop with it, and so does :mod:`numeric.adaptive` for
+    each candidate).  Output limits are not part of the block."""
+    meas = pid.derivative == "measurement"
+    if pid.N is not None and pid.Kd != 0.0:
+        N = pid.N
+        KdN = pid.Kd * N
+        return PIDBlock(np.array([[0.0, 0.0], [0.0, -N]]), np.array([1.0, 0.0]),
+                        np.array([0.0, 1.0]), np.array([pid.Ki, -KdN * N]), pid.Kp, KdN, 0.0,
+                        meas)
+    dd = pid.Kd if pid.N is None else 0.0
+    return PIDBlock(np.zeros((1, 1)), np.ones(1), np.zeros(1), np.array([pid.Ki]), pid.Kp, 0.0,
+                    dd, meas)
+
+
 def _loop(num, den, pid: PID) -> _Loop:
     A, B, C, D = plant_realisation(num, den)
     n = A.shape[0]
-    filt = pid.N is not None and pid.Kd != 0.0
-    ideal = pid.N is None and pid.Kd != 0.0
+    blk = pid_realisation(pid)
+    nc = blk.Ac.shape[0]
+    ideal = blk.dd != 0.0
     if ideal and D != 0.0:
         raise InputError(
             "an ideal derivative (N=None) needs a strictly proper plant; give a filter N"
         )
-    m = n + 1 + (1 if filt else 0)
+    m = n + nc
     iz = n
-    iw = n + 1
     A0 = np.zeros((m, m))
     Bs = np.zeros((m, _NSIG))
     Bu = np.zeros(m)
@@ -261,34 +300,35 @@ def _loop(num, den, pid: PID) -> _Loop:
     A0[:n, :n] = A
     Bu[:n] = B[:, 0]
     Bs[:n, 1] = B[:, 0]
-    # integrator z' = e
-    A0[iz] += Ex
-    Bs[iz] += Es
-    Bu[iz] += Eu
-    # controller v = Kp e + Ki z + u_D
-    Vx = pid.Kp * Ex
-    Vx[iz] += pid.Ki
-    Vs = pid.Kp * Es
-    Vd = np.zeros(_NSIG)
-    Vu = pid.Kp * Eu
     # derivative source q = e or -y
-    if pid.derivative == "error":
-        Qx, Qs, Qu = Ex, Es, Eu
-    else:
+    if blk.measurement:
         Qx, Qs, Qu = -Yx, -Ys, -Yu
-    if filt:
-        N, Kd = pid.N, pid.Kd
-        A0[iw] += Qx
-        A0[iw, iw] -= N
-        Bs[iw] += Qs
-        Bu[iw] += Qu
-        # u_D = Kd N (q - N w)
-        Vx = Vx + Kd * N * Qx
-        Vx[iw] -= Kd * N * N
-        Vs = Vs + Kd * N * Qs
-        Vu = Vu + Kd * N * Qu
+    else:
+        Qx, Qs, Qu = Ex, Es, Eu
+    # controller states xc' = Ac xc + be e + bq q (integrator z' = e, filter w' = q - N w)
+    for j in range(nc):
+        row = n + j
+        for coef, fx, fs, fu in ((blk.be[j], Ex, Es, Eu), (blk.bq[j], Qx, Qs, Qu)):
+            if coef != 0.0:
+                A0[row] += fx if coef == 1.0 else coef * fx
+                Bs[row] += fs if coef == 1.0 else coef * fs
+                Bu[row] += fu if coef == 1.0 else coef * fu
+        for i in range(nc):
+            if blk.Ac[j, i] != 0.0:
+                A0[row, n + i] += blk.Ac[j, i]
+    # controller v = de e + cc xc + dq q + dd dq/dt
+    Vx = blk.de * Ex
+    Vx[iz] += blk.cc[0]
+    Vs = blk.de * Es
+    Vd = np.zeros(_NSIG)
+    Vu = blk.de * Eu
+    if blk.dq != 0.0:
+        Vx = Vx + blk.dq * Qx
+        Vx[n + 1:] += blk.cc[1:]
+        Vs = Vs + blk.dq * Qs
+        Vu = Vu + blk.dq * Qu
     elif ideal:
-        Kd = pid.Kd
+        Kd = blk.dd
         CA = (C @ A)[0]
         CB = float((C @ B)[0, 0])
         # ydot = CA x + CB (u + d_i) + d(d_o)/dt
@@ -297,10 +337,10 @@ def _loop(num, den, pid: PID) -> _Loop:
         yds = np.array([0.0, CB, 0.0])
         ydd = np.array([0.0, 0.0, 1.0])
         ydu = CB
-        if pid.derivative == "error":  # qdot = rdot - ydot
-            qdx, qds, qdd, qdu = -ydx, -yds, np.array([1.0, 0.0, 0.0]) - ydd, -ydu
-        else:
+        if blk.measurement:
             qdx, qds, qdd, qdu = -ydx, -yds, -ydd, -ydu
+        else:  # qdot = rdot - ydot
+            qdx, qds, qdd, qdu = -ydx, -yds, np.array([1.0, 0.0, 0.0]) - ydd, -ydu
         Vx = Vx + Kd * qdx
         Vs = Vs + Kd * qds
         Vd = Vd + Kd * qdd
@@ -314,6 +354,12 @@ _PADE13 = (
     40840800.0, 960960.0, 16380.0, 182.0, 1.0,
 )
 _THETA13 = 5.371920351148152
+# Taylor polynomials of degree 12 and 16 by Paterson-Stockmeyer (blocks in X^4): the coefficient
+# rows of B_i = sum_l X^l / (4 i + l)!, i = 0..3, and the 1-norms up to which the remainder
+# (X^(m+1)/(m+1)! e^|X|) is below 2^-53
+_TAYLOR_C = np.array([[1.0 / math.factorial(4 * i + j) for j in range(4)] for i in range(4)])
+_THETA12, _THETA16 = 0.32, 0.78  # degrees 12, 16
+_SPREAD = 4  # matrices of scaling powers within this many of the largest: scaled as one
 
 
 def _balance(A: np.ndarray) -> np.ndarray:
@@ -325,11 +371,96 @@ def _balance(A: np.ndarray) -> np.ndarray:
     return np.exp2(np.clip(np.round(np.log2(sc)), -100, 100))
 
 
+def expm_scaling(A) -> np.ndarray:
+    """The balancing vectors :func:`expm` uses for ``A`` (``[..., n, n]`` -> ``[..., n]``):
+    diagonal power-of-two similarities from LAPACK gebal (ones for a non-finite matrix)."""
+    A = np.asarray(A, dtype=float)
+    n = A.shape[-1]
+    Af = A.reshape(-1, n, n)
+    sc = np.ones((Af.shape[0], n))
+    for i in range(Af.shape[0]):
+        if np.all(np.isfinite(Af[i])):
+            sc[i] = _balance(Af[i])
+    return sc.reshape(*A.shape[:-2], n)
+
+
+def expm_taylor(A) -> np.ndarray:
+    """``exp`` of a batch ``[..., n, n]`` of matrices that are already balanced (no balancing
+    here: :mod:`numeric.adaptive` keeps its state in the coordinates :func:`expm_scaling` gives
+    once), by the Taylor polynomial of degree 12 (1-norm <= 0.32) or 16 (<= 0.78), else degree
+    16 after scaling by a power of two to 1-norm <= 0.78 (the remainder is then below 2^-53 of
+    the result); Paterson-Stockmeyer: 3 + degree/4 - 1 matrix products and one coefficient
+    product, no linear solve; one power for a batch whose powers differ by at most 4 (a few
+    extra squarings cost no accuracy), else matrices of one power together.
+
+    Why beside :func:`expm`'s Padé 13: on small matrices the cost is the number of array
+    operations, and a matrix exponential once per sample (a generator that changes every
+    sample) has to be cheap; the accuracy is the same (tested against scipy)."""
+    A = np.asarray(A, dtype=float)
+    n = A.shape[-1]
+    batch = A.shape[:-2]
+    Af = A.reshape(-1, n, n)
+    if n == 0:
+        return A.copy()
+    colsums = np.abs(Af).sum(axis=-2)
+    top = colsums.max()
+    if top <= _THETA12:  # the common cases (a NaN norm takes the general path)
+        return _taylor(Af, 12).reshape(*batch, n, n)
+    if top <= _THETA16:
+        return _taylor(Af, 16).reshape(*batch, n, n)
+    norms = colsums.max(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pw = np.where(norms > _THETA16, np.ceil(np.log2(norms / _THETA16)), 0.0)
+    pw[~np.isfinite(pw)] = 0.0
+    pw = pw.astype(int)
+    if pw.max() - pw.min() <= _SPREAD:  # one power for all: a few extra squarings are harmless
+        R = _taylor(Af / 2.0 ** int(pw.max()), 16)
+        for _ in range(int(pw.max())):
+            R = R @ R
+        return R.reshape(*batch, n, n)
+    out = np.empty_like(Af)
+    for s_ in np.unique(pw):
+        idx = np.flatnonzero(pw == s_)
+        R = _taylor(Af[idx] / 2.0 ** int(s_), 16)
+        for _ in range(int(s_)):
+            R = R @ R
+        out[idx] = R
+    return out.reshape(*batch, n, n)
+
+
+def _taylor(X, degree):
+    """Taylor polynomial of degree 12 or 16 of ``exp(X)`` by Paterson-Stockmeyer: the blocks
+    ``B_i = sum_l X^l / (4 i + l)!`` from one coefficient product, Horner in ``X^4``."""
+    b, n = X.shape[0], X.shape[-1]
+    P = np.empty((4, b, n, n))  # [I, X, X^2, X^3]
+    P[0] = _eye(n)
+    P[1] = X
+    np.matmul(X, X, out=P[2])
+    np.matmul(P[2], X, out=P[3])
+    X4 = P[2] @ P[2]
+    nb = degree // 4
+    Bk = (_TAYLOR_C[:nb] @ P.reshape(4, b * n * n)).reshape(nb, b, n, n)
+    R = (1.0 / math.factorial(degree)) * X4
+    R += Bk[nb - 1]
+    for i in range(nb - 2, -1, -1):
+        R = R @ X4
+        R += Bk[i]
+    return R
+
+
+@functools.lru_cache(maxsize=32)
+def _eye(n: int) -> np.ndarray:
+    e = np.eye(n)
+    e.flags.writeable = False
+    return e
+
+
 def expm(A) -> np.ndarray:
     """Matrix exponential of ``A`` (``[..., n, n]``, batched): each matrix is balanced by a
     diagonal power-of-two similarity (LAPACK gebal via :func:`scipy.linalg.matrix_balance`),
     then scaling and squaring with the degree-13 Padé approximant (Higham 2005), each matrix
-    scaled by its own power of two.
+    scaled by its own power of two (the balancing: :func:`expm_scaling`; without it:
+    :func:`expm_taylor`).
 
     Why not :func:`scipy.linalg.expm`: (1) it does not balance, and the loop generators mix
     plant states of size ~1e-8 with an integrator of size ~1 (e.g. ``136.2e6/(s^2 + 1000 s +
@@ -344,10 +475,7 @@ def expm(A) -> np.ndarray:
     Af = A.reshape(-1, n, n)
     if n == 0:
         return A.copy()
-    sc = np.ones((Af.shape[0], n))
-    for i in range(Af.shape[0]):
-        if np.all(np.isfinite(Af[i])):
-            sc[i] = _balance(Af[i])
+    sc = expm_scaling(Af)
     Ab = Af * sc[:, None, :] / sc[:, :, None]
     norms = np.abs(Ab).sum(axis=-2).max(axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -388,6 +516,15 @@ def _generator(M: int, A, Bs, Bd, bc) -> np.ndarray:
     G[:m, -1] = bc
     G[M:M + _NSIG, M + _NSIG:M + 2 * _NSIG] = np.eye(_NSIG)
     return G
+
+
+def signal_slopes(S: np.ndarray, dt: float) -> np.ndarray:
+    """Slopes of the signals ``S`` (``[..., nt]``) linear between samples: ``(S[k+1] - S[k])
+    / dt`` on step k, the last sample taking the previous step's slope."""
+    Sd = np.empty_like(S)
+    Sd[..., :-1] = np.diff(S, axis=-1) / dt
+    Sd[..., -1] = Sd[..., -2]
+    return Sd
 
 
 # ---------------------------------------------------------------------------------- signals
@@ -439,9 +576,7 @@ def simulate(
 
     nt = t.size
     S = np.stack([np.broadcast_to(a, (B, nt)) for a in sigs], axis=1)  # [B, 3, nt]
-    Sd = np.empty_like(S)
-    Sd[:, :, :-1] = np.diff(S, axis=2) / dt
-    Sd[:, :, -1] = Sd[:, :, -2]
+    Sd = signal_slopes(S, dt)
 
     loops = [_loop(num, den, pid) for (num, den), pid in zip(pairs, pid_list, strict=True)]
     M = max(lp.m for lp in loops)

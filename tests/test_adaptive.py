@@ -55,19 +55,17 @@ def test_alpha_zero_equals_single_summed_controller():
                                        ([PID(1.0, 0.5, 0.1, derivative="measurement"),
                                          PID(2.0, 1.0, 0.2, derivative="measurement")],
                                         PID(3.0, 1.5, 0.3, derivative="measurement"))])
-def test_alpha_zero_converges_to_numeric_simulate(cands, ref):
-    """numeric.simulate is the continuous loop; here i is sampled and held (ZOH) at the
-    controller sample time, so on the same grid they differ by O(dt): the measured error is
-    ~0.076 dt; asserted: max|dy| < 0.1 dt at dt = 2 ms and 1 ms, halving dt halves it
-    (ratio in [1.9, 2.1])."""
-    errs = []
+def test_alpha_zero_equals_numeric_simulate(cands, ref):
+    """numeric.simulate is the continuous loop, and so is the adaptive loop with its weights
+    held over a sample (numeric.simulate's realisation, exact discretisation): equal to
+    rounding at every dt (1e-10 relative; measured ~1e-14).  Until issue 10 item 5 the mixed
+    output was sampled and held here, O(dt) off (this test then asserted that O(dt)); the
+    reduction for every form is tests/test_adaptive_reduction.py."""
     for dt in (2e-3, 1e-3):
         t = grid(5.0, dt)
         a = simulate_adaptive(P2, cands, t, alpha=0.0)
         s = simulate(P2, ref, t)
-        errs.append(np.abs(a.y - s.y).max())
-        assert errs[-1] < 0.1 * dt
-    assert 1.9 <= errs[0] / errs[1] <= 2.1
+        assert np.abs(a.y - s.y).max() < 1e-10 * np.abs(s.y).max()
 
 
 # ------------------------------------------------------------------------------- the update
@@ -137,26 +135,31 @@ def test_flat_spot_recursion_needs_damping():
     assert np.abs(dam[-1]) < 1e-50
 
 
-def test_modified_policy_bounded_where_raw_diverges():
-    """Second-order plant, three candidates, noise seed 3, alpha = 1 (the implied default):
-    the raw policy diverges (non-finite output), the modified policy (median window 5,
-    eps 0.5, damping 0.9) stays bounded.  Measured: raw |w| ~ 5e98, modified max |w| ~ 116."""
+def test_modified_policy_bounded_on_noise_seeds():
+    """Second-order plant, three candidates, noise seeds 0-7, alpha = 1 (the implied default):
+    the modified policy (median window 5, eps 0.5, damping 0.9) stays bounded on every seed
+    (measured max |y| 8.2, max |w| 267).  The raw law is ill-conditioned where di/dt passes
+    near 0 (a gradient up to |d e_inst/dt| / (2 eps)): its weights reach |w| ~ 10^2-10^4 and
+    it diverges on rare seeds (measured: 1 of 48, seed 8, and not robust -- a 1e-13 relative
+    change of that input removes it), so no raw divergence is pinned here."""
     t = grid(10.0)
     c = [PID(1.0, 0.5, 0.1, N=100), PID(2.0, 1.0, 0.0), PID(0.5, 0.2, 0.05, N=100)]
-    d = band_limited_white_noise(t, 0.01, 1e-3, 3)
-    raw = simulate_adaptive(P2, c, t, alpha=1.0, input_disturbance=d)
+    d = np.stack([band_limited_white_noise(t, 0.01, 1e-3, s) for s in range(8)])
     mod = simulate_adaptive(P2, c, t, alpha=1.0, policy="modified", input_disturbance=d)
-    assert raw.diverged_at[0] >= 0 and raw.discarded[0] > 0
-    assert mod.diverged_at[0] == -1 and mod.discarded[0] == 0
+    assert np.all(mod.diverged_at == -1) and np.all(mod.discarded == 0)
     assert np.all(np.isfinite(mod.y)) and np.abs(mod.w).max() < 1e3
-    assert np.abs(mod.y).max() < 10.0
+    assert np.abs(mod.y).max() < 20.0
+    assert np.abs(mod.w - 1.0).max() > 10.0  # the weights do move
 
 
 def test_non_finite_updates_are_discarded_and_counted():
+    """An unstable plant 1/(s - 100) with weak candidates and a weight guard that keeps them
+    weak (w <= 1.5, loop gain <= 4.5 < 100): the loop diverges deterministically and overflows
+    (measured at t = 7.25 s); every update from there on is non-finite, discarded and
+    counted, and the weights stay finite (frozen)."""
     t = grid(10.0)
-    c = [PID(1.0, 0.5, 0.1, N=100), PID(2.0, 1.0, 0.0), PID(0.5, 0.2, 0.05, N=100)]
-    d = band_limited_white_noise(t, 0.01, 1e-3, 3)
-    raw = simulate_adaptive(P2, c, t, alpha=1.0, input_disturbance=d)
+    raw = simulate_adaptive(([1.0], [1.0, -100.0]), [PID(1.0, 0.5), PID(2.0, 0.5)], t,
+                            alpha=1.0, clip=(0.5, 1.5))
     assert np.all(np.isfinite(raw.w))  # non-finite increments never reach the weights
     k0 = raw.diverged_at[0]
     nt = t.size
@@ -192,19 +195,29 @@ def test_noise_seeded_and_statistics():
 
 
 def test_seeded_runs_reproducible_and_batched_equals_single():
+    """Repeated runs are bitwise equal; a batch member equals its single run bitwise when the
+    batch has the same layout (here: delays in both, so the delay columns), to rounding
+    otherwise (alpha = 0: 1e-13; with alpha > 0 the law amplifies rounding where di/dt
+    passes near 0, so runs of different layouts may separate)."""
     t = grid(2.0)
     seeds = [1, 2, 3]
     d = np.stack([band_limited_white_noise(t, 0.01, 1e-3, s) for s in seeds])
-    batch = simulate_adaptive(P2, CANDS, t, alpha=0.5, input_disturbance=d,
-                              input_gain=[1.0, 1.5, 0.8], input_delay=[0, 3, 10])
-    again = simulate_adaptive(P2, CANDS, t, alpha=0.5, input_disturbance=d,
-                              input_gain=[1.0, 1.5, 0.8], input_delay=[0, 3, 10])
+    kw = dict(input_disturbance=d, input_gain=[1.0, 1.5, 0.8], input_delay=[0, 3, 10])
+    batch = simulate_adaptive(P2, CANDS, t, alpha=0.5, **kw)
+    again = simulate_adaptive(P2, CANDS, t, alpha=0.5, **kw)
     np.testing.assert_array_equal(batch.y, again.y)
     for b, (g, dl) in enumerate(zip([1.0, 1.5, 0.8], [0, 3, 10], strict=True)):
-        one = simulate_adaptive(P2, CANDS, t, alpha=0.5, input_disturbance=d[b],
-                                input_gain=g, input_delay=dl)
-        np.testing.assert_allclose(one.y[0], batch.y[b], rtol=0, atol=1e-13)
-        np.testing.assert_allclose(one.w[0], batch.w[b], rtol=0, atol=1e-12)
+        if dl:
+            one = simulate_adaptive(P2, CANDS, t, alpha=0.5, input_disturbance=d[b],
+                                    input_gain=g, input_delay=dl)
+            np.testing.assert_array_equal(one.y[0], batch.y[b])
+            np.testing.assert_array_equal(one.w[0], batch.w[b])
+    nodelay = simulate_adaptive(P2, CANDS, t, alpha=0.5, input_disturbance=d[:1])
+    pair = simulate_adaptive(P2, CANDS, t, alpha=0.5, input_disturbance=d[[0, 0]])
+    np.testing.assert_array_equal(nodelay.y[0], pair.y[1])
+    frozen = simulate_adaptive(P2, CANDS, t, alpha=0.0, **kw)
+    one = simulate_adaptive(P2, CANDS, t, alpha=0.0, input_disturbance=d[0])
+    np.testing.assert_allclose(one.y[0], frozen.y[0], rtol=0, atol=1e-13)
 
 
 def test_gain_and_delay_buffer():
@@ -248,24 +261,21 @@ def test_bad_plant_and_controller():
 
 # ------------------------------------------------------------------------------ two-loop CIPS
 @pytest.mark.parametrize("filtered", [False, True])
-def test_cips_alpha_zero_converges_to_two_loop_simulator(filtered):
-    """w = (1, 1) is the two-loop PID u = C2[e_th] - C1[e_x] of numeric.cips; here i is held
-    over a sample, so the difference is O(dt): measured ~1.1 dt on x; asserted < 1.5 dt and
-    ratio in [1.9, 2.1] when dt halves."""
+def test_cips_alpha_zero_is_the_two_loop_pid(filtered):
+    """w = (1, 1) is the two-loop PID u = C2[e_th] - C1[e_x] of numeric.cips: equal to
+    rounding (1e-10 relative; the loop is continuous over a sample, as there; until issue 10
+    item 5 i was held over a sample and this test asserted the O(dt) gap).  More forms,
+    delays and the designs reading: tests/test_adaptive_reduction.py."""
     from numeric.cips import simulate_two_loop
 
     kw = dict(N=100.0, derivative="measurement") if filtered else {}
     C1, C2 = PID(43.3, 33.796, 2.254, **kw), PID(120.9, 247.43, 10.0, **kw)  # (5.17)
-    errs = []
-    for dt in (2e-3, 1e-3):
-        t = grid(5.0, dt)
-        a = simulate_adaptive_cips(C1, C2, t, alpha=0.0)
-        s = simulate_two_loop(C1, C2, t, model="thesis")
-        assert np.all(a.w == 1.0)
-        err = max(np.abs(a.y[0, 0] - s.x[0]).max(), np.abs(a.y[0, 1] - s.theta[0]).max())
-        assert err < 1.5 * dt
-        errs.append(err)
-    assert 1.9 <= errs[0] / errs[1] <= 2.1
+    t = grid(5.0)
+    a = simulate_adaptive_cips(C1, C2, t, alpha=0.0)
+    s = simulate_two_loop(C1, C2, t, model="thesis")
+    assert np.all(a.w == 1.0)
+    assert np.abs(a.y[0, 0] - s.x[0]).max() < 1e-10 * np.abs(s.x).max()
+    assert np.abs(a.y[0, 1] - s.theta[0]).max() < 1e-10 * np.abs(s.theta).max()
 
 
 def test_cips_update_rule_uses_both_outputs():
@@ -299,19 +309,17 @@ def test_noise_setting_one_case_per_seed_and_recorded():
 
 def test_ideal_derivative_relative_degree_one_algebraic_loops():
     """Ideal derivatives on 1/(s+1): i and di/dt are algebraic (C B = 1), solved exactly.
-    alpha = 0 converges to numeric.simulate with O(dt) (measured 0.0135 dt; asserted < 0.02 dt,
-    ratio in [1.9, 2.1]); the update equals the rule recomputed from the recorded signals with
-    dy/dt = -y + p and di/dt = (-Kp_w dy/dt + Ki_w e + Kd_w dy/dt) / (1 + Kd_w)
-    (Kp_w = sum w_n Kp_n, ...), to 1e-11."""
+    alpha = 0 equals numeric.simulate to rounding (1e-10 relative, at 2 ms and 1 ms); the
+    update equals the rule recomputed from the recorded signals with dy/dt = -y + p and
+    di/dt = (-Kp_w dy/dt + Ki_w e + Kd_w dy/dt) / (1 + Kd_w) (Kp_w = sum w_n Kp_n, ...), to
+    1e-11."""
     c = [PID(1.0, 0.5, 0.2, derivative="measurement"), PID(0.5, 1.0, 0.1, derivative="measurement")]
     ref = PID(1.5, 1.5, 0.3, derivative="measurement")
-    errs = []
     for dt in (2e-3, 1e-3):
         t = grid(5.0, dt)
-        errs.append(np.abs(simulate_adaptive(P1, c, t, alpha=0.0).y
-                           - simulate(P1, ref, t).y).max())
-        assert errs[-1] < 0.02 * dt
-    assert 1.9 <= errs[0] / errs[1] <= 2.1
+        s = simulate(P1, ref, t)
+        err = np.abs(simulate_adaptive(P1, c, t, alpha=0.0).y - s.y).max()
+        assert err < 1e-10 * np.abs(s.y).max()
     t = grid(2.0)
     a = simulate_adaptive(P1, c, t, alpha=0.05, eps=1e-12)
     y, p, e, u, w = a.y[0], a.p[0], a.e[0], a.u[0], a.w[0]
@@ -363,21 +371,17 @@ def test_designs_with_one_loop_each_are_the_loop_candidates_exactly(policy, alph
 
 def test_designs_fixed_sum_is_the_summed_two_loop_pid():
     """alpha = 0, w = 1: the sum of two filtered designs (same N) is the two-loop PID with the
-    summed gains; the sampled-data mixing holds i over a sample, so O(dt) from the continuous
-    numeric.cips.simulate_two_loop (asserted < 1.5 dt at 1 ms and 0.5 ms, ratio ~2)."""
+    summed gains: equal to numeric.cips.simulate_two_loop to rounding (1e-10 relative; the
+    O(dt) of the former held mixing is gone)."""
     from numeric.cips import simulate_two_loop
 
     g1 = [PID(a.Kp + b.Kp, a.Ki + b.Ki, a.Kd + b.Kd, N=100.0, derivative="measurement")
           for a, b in zip(LQR_PIDS, SBL_PIDS, strict=True)]
-    errs = []
-    for dt in (1e-3, 5e-4):
-        t = grid(3.0, dt)
-        a = simulate_adaptive_cips_designs([LQR_PIDS, SBL_PIDS], t, alpha=0.0)
-        s = simulate_two_loop(g1[0], g1[1], t, model="thesis")
-        err = max(np.abs(a.y[0, 0] - s.x[0]).max(), np.abs(a.y[0, 1] - s.theta[0]).max())
-        assert err < 1.5 * dt
-        errs.append(err)
-    assert 1.8 <= errs[0] / errs[1] <= 2.2
+    t = grid(3.0)
+    a = simulate_adaptive_cips_designs([LQR_PIDS, SBL_PIDS], t, alpha=0.0)
+    s = simulate_two_loop(g1[0], g1[1], t, model="thesis")
+    assert np.abs(a.y[0, 0] - s.x[0]).max() < 1e-10 * np.abs(s.x).max()
+    assert np.abs(a.y[0, 1] - s.theta[0]).max() < 1e-10 * np.abs(s.theta).max()
 
 
 def test_designs_theta0_batch_and_bad_input():
@@ -404,31 +408,25 @@ def _two_area():
 TA_C1, TA_C2 = PID(1.35, 2.43, 0.27), PID(1.33, 1.31, 0.23)  # of the order of [59], [208]
 
 
-def test_mimo_alpha_zero_two_area_converges_to_simulate_lfc():
+def test_mimo_alpha_zero_two_area_is_simulate_lfc():
     """alpha = 0, w = 1: the two-area adaptive loop is the fixed-sum loop (each area's PID =
-    C1 + C2 on its ACE) of numeric.lfc.simulate_lfc (continuous), sampled at dt (the mixed
-    control held over a sample): O(dt).  Measured max|ΔΔf| ~ 0.016 dt (Hz, with |Δf| up to
-    0.011 Hz), ΔP_tie and ACE smaller; asserted < 0.025 dt at dt = 2 ms and 1 ms, halving dt
-    halves it (ratio in [1.8, 2.2]); loads in both areas at different times (exact inputs)."""
+    C1 + C2 on its ACE) of numeric.lfc.simulate_lfc: equal to rounding (1e-10 relative; both
+    continuous with the loads held, exact on the grid).  Loads in both areas at different
+    times."""
     from numeric.adaptive import simulate_adaptive_lfc
 
     lfc, p0 = _two_area()
     both = PID(TA_C1.Kp + TA_C2.Kp, TA_C1.Ki + TA_C2.Ki, TA_C1.Kd + TA_C2.Kd)
-    errs = []
-    for dt in (2e-3, 1e-3):
-        t = grid(10.0, dt)
-        a = simulate_adaptive_lfc(p0, [TA_C1, TA_C2], t, alpha=0.0, load=(0.01, 0.005),
-                                  t_load=(1.0, 3.0))
-        r = lfc.simulate_lfc("two_area", p0, (both, both), t, load=(0.01, 0.005),
-                             t_load=(1.0, 3.0))
-        assert a.settings["outputs"][:6] == ["ACE1", "ACE2", "df1", "df2", "ptie1", "ptie2"]
-        assert np.all(a.w == 1.0)
-        err = max(np.abs(a.y[0, 2:4] - r.df[0]).max(), np.abs(a.y[0, 4:6] - r.ptie[0]).max(),
-                  np.abs(a.y[0, 0:2] - r.ace[0]).max())
-        assert err < 0.025 * dt
-        errs.append(err)
+    t = grid(10.0, 2e-3)
+    a = simulate_adaptive_lfc(p0, [TA_C1, TA_C2], t, alpha=0.0, load=(0.01, 0.005),
+                              t_load=(1.0, 3.0))
+    r = lfc.simulate_lfc("two_area", p0, (both, both), t, load=(0.01, 0.005),
+                         t_load=(1.0, 3.0))
+    assert a.settings["outputs"][:6] == ["ACE1", "ACE2", "df1", "df2", "ptie1", "ptie2"]
+    assert np.all(a.w == 1.0)
     assert np.abs(r.df[0]).max() > 0.005  # the comparison is not trivially small
-    assert 1.8 <= errs[0] / errs[1] <= 2.2
+    for got, want in ((a.y[0, 2:4], r.df[0]), (a.y[0, 4:6], r.ptie[0]), (a.y[0, 0:2], r.ace[0])):
+        assert np.abs(got - want).max() < 1e-10 * np.abs(want).max()
 
 
 @pytest.mark.parametrize("plant,cands,alpha,kw", [

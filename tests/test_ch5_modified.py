@@ -67,24 +67,22 @@ def test_loop_candidates_equal_public_simulator(policy, alpha, clip, n, tol):
     np.testing.assert_allclose(a.w[..., :n], b.w[..., :n], rtol=0, atol=tol)
 
 
-def test_fixed_sum_converges_to_two_loop_simulator():
+def test_fixed_sum_is_the_two_loop_simulator():
     """alpha = 0 with (LQR, SBL) as candidates = the two-loop PID with the summed gains (same
     filter N, so the sum of the filtered PIDs is the filtered PID of the summed gains) of
-    numeric.cips.simulate_two_loop; the adaptive simulator holds i over each sample (ZOH), so
-    they differ by O(dt) (measured 1.21 dt at dt = 1, 0.5, 0.25 ms): asserted max|dx|,
-    max|dtheta| < 2 dt at dt = 1 ms and 0.5 ms, and halving dt at least 1.8x smaller."""
+    numeric.cips.simulate_two_loop: the adaptive loop is continuous over a sample (weights
+    held), so equal to rounding at every dt (asserted 1e-10 relative at 1 ms and 0.5 ms).
+    (Issue 10 item 5: until then i was held over each sample and this test pinned that O(dt)
+    gap, 1.21 dt.)"""
     cands = [m.pids(m.GAINS["LQR"], 100.0), m.pids(m.GAINS["SBL"], 100.0)]
     g = np.add(m.GAINS["LQR"], m.GAINS["SBL"])
     C1, C2 = m.pids(g, 100.0)
-    errs = []
     for dt in (1e-3, 5e-4):
         t = grid(2.0, dt)
         a = m.simulate_candidates(cands, t, alpha=0.0)
         s = simulate_two_loop(C1, C2, t, model="thesis", set="exact", theta0=0.1)
-        err = max(np.abs(a.y[0, 0] - s.x[0]).max(), np.abs(a.y[0, 1] - s.theta[0]).max())
-        assert err < 2.0 * dt
-        errs.append(err)
-    assert errs[0] / errs[1] > 1.8
+        assert np.abs(a.y[0, 0] - s.x[0]).max() < 1e-10 * np.abs(s.x).max()
+        assert np.abs(a.y[0, 1] - s.theta[0]).max() < 1e-10 * np.abs(s.theta).max()
 
 
 def test_theta0_and_alpha_batch_per_case():

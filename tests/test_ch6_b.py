@@ -175,8 +175,10 @@ def _setup(dt, horizon, f=1.0):
 def test_reference_form_of_the_load_matches_the_load_path():
     """alpha = 0, one candidate: the reference r = -Δf_d reproduces the continuous load path
     -G_P/(1 + G_G G_T G_P (1/R + C)) (numeric.lfc.simulate_lfc with the same filtered PID) to
-    O(dt) (the sampled-data hold of simulate_adaptive): < 2 % of the peak at dt = 0.5 ms, and
-    halving dt halves the error (ratio within [1.6, 2.4])."""
+    O(dt^2): simulate_adaptive's loop is continuous and takes r linear between its samples
+    (measured 9.8e-7 and 2.5e-7 of the peak at dt = 1 and 0.5 ms): < 1e-5 of the peak, and
+    halving dt quarters the error (ratio within [3.5, 4.5]).  (Issue 10 item 5: the mixed
+    output was held over a sample until then, and this test pinned that O(dt).)"""
     err = {}
     for dt in (1e-3, 5e-4):
         p, t, loop, dfd = _setup(dt, 3.0)
@@ -184,8 +186,8 @@ def test_reference_form_of_the_load_matches_the_load_path():
         a = simulate_adaptive(loop, [pid], t, alpha=0.0, reference=-dfd)
         ref = lfc.simulate_lfc("nonreheat", p, pid, t).df[0, 0]
         err[dt] = np.max(np.abs(-a.e[0] - ref)) / np.max(np.abs(ref))
-    assert err[5e-4] < 0.02
-    assert 1.6 < err[1e-3] / err[5e-4] < 2.4
+    assert err[1e-3] < 1e-5
+    assert 3.5 < err[1e-3] / err[5e-4] < 4.5
 
 
 def test_fixed_sum_is_the_summed_pid_and_alpha_one_barely_moves():
