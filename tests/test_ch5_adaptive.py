@@ -1,6 +1,7 @@
 """Section 5.5.2 study (reports/studies/ch5_adaptive.py): the blended two-design CIPS loop, the
-fixed-sum baseline, divergence reporting, the tables/artifacts of the study.  Short horizons
-keep the file fast; nothing here reads the claims files."""
+fixed-sum baseline, the ensemble of the rounding-sensitive raw law, divergence reporting, the
+tables/artifacts of the study.  Short horizons keep the file fast; only the slow test at the end
+(the study's own ensemble against the claims' diagnoses) reads the claims file."""
 
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ def _short(**over):
     s = {k: dict(v) for k, v in m.SETTINGS.items()}
     s["horizon"]["value"] = 2.0
     s["noise"]["value"] = dict(s["noise"]["value"], seeds=[23341, 1])
+    s["ensemble"]["value"] = dict(s["ensemble"]["value"], k_max=1, k_max_dist=1)
     hw = dict(s["hardware_counterpart"]["value"])
     hw.update(horizon=3.0, push={"times": [1.0, 2.0], "amplitude": 2.0, "width": 0.1})
     s["hardware_counterpart"]["value"] = hw
@@ -44,24 +46,23 @@ def output():
 # ------------------------------------------------------------------ the blended loop itself
 def test_alpha_zero_is_the_two_loop_pid_with_weighted_gains():
     """alpha = 0 holds the weights: the blend is one two-loop PID with gains w1 LQR + w2 SBL
-    (w = (1, 1): the fixed-sum baseline; (1, 0), (0, 1): each candidate alone).  The mixed
-    output is held over a sample, so it converges to numeric.cips.simulate_two_loop with O(dt):
-    measured ~1.0-1.2 dt; asserted < 1.5 dt and error ratio in [1.9, 2.1] when dt halves."""
+    (w = (1, 1): the fixed-sum baseline; (1, 0), (0, 1): each candidate alone).  The adaptive
+    loop is continuous over a sample (weights held), so it equals
+    numeric.cips.simulate_two_loop to rounding at every dt (asserted 1e-10 relative at 2 ms and
+    1 ms).  (Issue 10 item 5: until then the mixed output was held over a sample and this
+    test pinned that O(dt) gap, ~1.0-1.2 dt.)"""
     W = np.array([(1.0, 1.0), (1.0, 0.0), (0.0, 1.0)])
     cs = [pids(m.summed_gains(w), 100.0) for w in W]
-    errs = []
     for dt in (2e-3, 1e-3):
         t = grid(3.0, dt)
         a = m.run_blend(t, alpha=0.0, w0=W)
         r = cips.simulate_two_loop([c[0] for c in cs], [c[1] for c in cs], t, params=m.params(),
                                    model="linearised", set="exact", damping=False, theta0=0.1)
         assert np.all(a.w == W[:, :, None])  # weights held bitwise
-        err = np.maximum(np.abs(a.y[:, 0] - r.x).max(axis=1),
-                         np.abs(a.y[:, 1] - r.theta).max(axis=1))
-        assert np.all(err < 1.5 * dt)
-        errs.append(err)
-    ratio = errs[0] / errs[1]
-    assert np.all((1.9 <= ratio) & (ratio <= 2.1))
+        assert np.all(np.abs(a.y[:, 0] - r.x).max(axis=1)
+                      < 1e-10 * np.abs(r.x).max(axis=1))
+        assert np.all(np.abs(a.y[:, 1] - r.theta).max(axis=1)
+                      < 1e-10 * np.abs(r.theta).max(axis=1))
 
 
 def test_grouping_per_design_is_exact():
@@ -87,20 +88,93 @@ def test_adaptive_run_moves_weights_from_the_fixed_sum():
     assert not np.allclose(a.w, b.w)
 
 
-# ---------------------------------------------------------------------- divergence reporting
-def test_raw_divergence_is_flagged_not_a_number():
-    """The raw policy diverges without disturbance (near t = 1.6 s on the exact linear model):
-    the index is None (-> inf in the table), never a finite number; the candidates stay
-    finite; the diagnosis names the time."""
+# ------------------------------------------------------ the raw law: rounding-sensitive
+def _ens(horizon, cases, seeds=(23341, 1), k_max=4, k_max_dist=1):
     s = _short()
-    runs = m.run_cases(s, cases=("nodist",), variants=("proposed", "LQR", "sum"))
-    raw = runs[("proposed", "nodist")]
-    assert raw["idx"] is None
-    assert m.cell(runs, "proposed", "nodist", "x", "ISE") == math.inf
-    assert "diverged" in m.divergence(raw) and "t = " in m.divergence(raw)
-    for v in ("LQR", "sum"):
-        assert runs[(v, "nodist")]["idx"] is not None
-        assert math.isfinite(m.cell(runs, v, "nodist", "theta", "ITAE"))
+    s["horizon"]["value"] = horizon
+    s["noise"]["value"] = dict(s["noise"]["value"], seeds=list(seeds))
+    s["ensemble"]["value"] = dict(s["ensemble"]["value"], cases=list(cases), k_max=k_max,
+                                  k_max_dist=k_max_dist)
+    return s
+
+
+@pytest.fixture(scope="module")
+def dist_ensemble():
+    """The raw law with disturbance over the study's 8 seeds, θ(0) + k 1e-12 rad, k = -1..1,
+    1 s (a causal simulation: its first second is the first second of the 10 s runs)."""
+    s = _ens(1.0, ("dist",), seeds=m.SETTINGS["noise"]["value"]["seeds"])
+    return s, m.run_ensemble(s)
+
+
+def test_raw_law_fate_is_rounding_sensitive(dist_ensemble):
+    """The property behind Tables 5.12's cells: under perturbations of θ(0) far below any
+    physical meaning (1e-12 rad) and over noise seeds, some runs of the raw law diverge and some
+    stay bounded (0 < fraction < 1); and within one seed the perturbation alone flips the fate
+    (rounding, not the disturbance).  A single run's fate is not a property of the law."""
+    s, ens = dist_ensemble
+    members = ens[("proposed", "dist")]
+    st = m.ensemble_stats(members, "theta", "ISE")
+    assert st["n"] == 8 * 3 and 0 < st["fraction"] < 1
+    fates = {}
+    for mem in members:
+        fates.setdefault(mem["seed"], set()).add(mem["idx"] is None)
+    assert any(f == {True, False} for f in fates.values())
+    for mem in members:  # a diverged run has no index, and its diagnosis says when
+        assert (mem["idx"] is None) == bool(mem["run"]) and mem["peak_i"] > 0
+        if mem["idx"] is None:
+            assert "diverged" in mem["run"] and "t = " in mem["run"] and mem["peak_i"] == math.inf
+    assert [mem["theta0"] - 0.1 for mem in members[:3]] == pytest.approx([-1e-12, 0, 1e-12],
+                                                                         abs=1e-17)
+
+
+def test_ensemble_is_reproducible():
+    """Same settings, same seeds: the same members bit for bit (fates, indices, peaks)."""
+    s = _ens(0.5, ("dist", "gain0.5"), k_max=1)
+    a, b = m.run_ensemble(s), m.run_ensemble(s)
+    assert a.keys() == b.keys()
+    for key in a:
+        for x, y in zip(a[key], b[key], strict=True):
+            assert (x["seed"], x["k"], x["theta0"], x["idx"], x["peak_i"], x["run"]) == \
+                (y["seed"], y["k"], y["theta0"], y["idx"], y["peak_i"], y["run"])
+    assert m.ensemble_plan(s)[:3] == [("proposed", "dist", 23341, -1),
+                                      ("proposed", "dist", 23341, 0),
+                                      ("proposed", "dist", 23341, 1)]
+
+
+def test_fixed_loop_is_not_rounding_sensitive_and_the_raw_law_is():
+    """alpha = 0 (LQR-PID alone, Table 5.13) is a fixed linear loop: θ(0) + 4e-12 rad moves its
+    indices by ~1e-10 relative (2 dθ/θ; asserted < 1e-8).  The raw law's bounded runs over the
+    same perturbations spread far wider (asserted > 1e-3 relative)."""
+    s = _ens(2.0, ("nodist",))
+    ens = m.run_ensemble(s)
+    runs = m.run_cases(s, cases=("nodist",), variants=("LQR",))
+    assert m.check_change(s, ens, runs, "nodist") < 1e-8
+    st = m.ensemble_stats(ens[("proposed", "nodist")], "theta", "ISE")
+    assert st["n"] == 9 and st["max"] > st["min"] * (1 + 1e-3)
+
+
+def test_ensemble_stats_and_note():
+    def mem(v, k=0, seed=None):
+        return {"seed": seed, "k": k, "theta0": 0.1, "peak_i": 1.0 if v else math.inf,
+                "idx": None if v is None else {sig: {q: v for q in m.INDICES}
+                                               for sig in m.SIGNALS},
+                "run": "" if v is not None else "run diverged: at t = 1 s"}
+
+    st = m.ensemble_stats([mem(1.0, -1), mem(None, 0), mem(4.0, 1), mem(2.0, 2)], "x", "ISE")
+    assert st == {"n": 4, "diverged": 1, "fraction": 0.25, "min": 1.0, "median": 2.0,
+                  "max": 4.0}
+    s = _short()
+    note = m.ensemble_note(s, [mem(1.0, -1), mem(None, 0), mem(3.0, 1)], "x", "ISE")
+    assert note.startswith("the raw law is rounding-sensitive: both fates occur; ")
+    assert "1 of 3 runs" in note and "k = -1..1" in note and "in [1, 3] (median 2" in note
+    none = m.ensemble_stats([mem(None, 0), mem(None, 1)], "x", "ISE")
+    assert none["fraction"] == 1.0 and none["median"] == math.inf == none["min"]
+    note = m.ensemble_note(s, [mem(None, 0, 5), mem(None, 1, 5)], "x", "ISE")
+    assert "2 of 2 runs (seeds [5]" in note and "unbounded (k = 0: run diverged" in note
+    assert "rounding-sensitive" not in note  # one fate only: not claimed
+    runs = {("ensemble", "c"): [mem(1.0, -1), mem(None, 0), mem(4.0, 1)],
+            ("proposed", "c"): mem(None)}
+    assert m.cell(runs, "proposed", "c", "x", "ISE") == 2.5  # the median, not the k = 0 run
 
 
 def test_divergence_message_with_bounded_weights():
@@ -235,3 +309,65 @@ def test_baseline_section_and_text_claims(output):
     for name in ("Kp1", "Ki2"):
         assert output.values[f"S5.5.2.2/SBL/{name}"]["regenerated"] is None
         assert output.values[f"S5.5.2.2/LQR/{name}"]["note"]
+
+
+def test_raw_cells_are_the_ensemble_medians(output):
+    """Table 5.12's cells are the medians over the bounded runs of the study's ensemble (the same
+    settings give the same ensemble), with the fate counts in the note; the ensemble table has a
+    row per case, signal and index; Table 5.13's notes carry the fixed-loop check."""
+    s = _short()
+    ens = m.run_ensemble(s)
+    v = output.values
+    for c in m.CASES:
+        members = ens[("proposed", c)]
+        for sig in m.SIGNALS:
+            for q in m.INDICES:
+                rec = v[f"T5.12/{c}/{sig}/{q}"]
+                med = m.ensemble_stats(members, sig, q)["median"]
+                assert rec["regenerated"] == ("inf" if med == math.inf else med)
+                assert rec["note"].startswith(("ensemble of the raw law", "the raw law is "))
+                assert f"of {len(members)} runs" in rec["note"]
+                assert "ensemble" in rec["settings"]
+                assert "not rounding-sensitive" in v[f"T5.13/{c}/{sig}/{q}"]["note"]
+    (tab,) = [t for t in output.tables if t["id"] == "Table 5.12 ensemble"]
+    assert len(tab["rows"]) == len(m.FIG_CASES) * len(m.SIGNALS) * len(m.INDICES)
+    claims = [r[3]["claim"] for r in tab["rows"] if "claim" in r[3]]
+    assert len(claims) == len(m.CASES) * 8 and all(cid.startswith("T5.12/") for cid in claims)
+    sizes = {r[0]: r[4]["value"] for r in tab["rows"]}
+    assert sizes[m.CASE_LABELS["dist"]] == 2 * 3 and sizes[m.CASE_LABELS["nodist"]] == 3
+    assert "ensemble" in v["S5.5.2.4/case1/peak-u-within-LQR"]["note"]
+
+
+@pytest.mark.slow
+def test_claims_diagnoses_agree_with_the_study_ensemble():
+    """The diagnoses of Table 5.12 (reports/claims/ch5.toml) say what the study's own ensemble
+    (its settings, 10 s) shows: 'lies inside' exactly where the printed value is within [min,
+    max] of the bounded runs (and then never that it cannot come from the law), 'Every run of
+    the ensemble diverges' exactly where all do; the Case 1 peak statement's diagnosis matches
+    the median bounded run.  Rerun when the simulator changes (~75 runs of 10 s)."""
+    from pathlib import Path
+
+    from reports.claims import load_file
+
+    s = {k: dict(v) for k, v in m.SETTINGS.items()}
+    ens = m.run_ensemble(s)
+    path = Path(__file__).resolve().parents[1] / "reports" / "claims" / "ch5.toml"
+    every = {c.id: c for c in load_file(path, chapter="ch5")}
+    lqr = m.run_cases(s, cases=("nodist",), variants=("LQR",))[("LQR", "nodist")]
+    peaks = [mem["peak_i"] for mem in ens[("proposed", "nodist")] if mem["idx"] is not None]
+    within = float(np.median(peaks)) <= float(np.max(np.abs(lqr["i"])))
+    assert ("is not within that of LQR-PID[1]" in
+            every["S5.5.2.4/case1/peak-u-within-LQR"].diagnosis) == (not within)
+    claims = {cid: c for cid, c in every.items() if cid.startswith("T5.12/")}
+    assert len(claims) == len(m.CASES) * 8
+    for cid, c in claims.items():
+        _t, case, sig, q = cid.split("/")
+        st = m.ensemble_stats(ens[("proposed", case)], sig, q)
+        inside = st["min"] <= c.value <= st["max"]
+        assert ("lies inside the range of the bounded runs" in c.diagnosis) == inside, (cid, st)
+        assert ("lies outside" in c.diagnosis) == (not inside and st["diverged"] < st["n"]), cid
+        assert ("Every run of the ensemble diverges" in c.diagnosis) == \
+            (st["diverged"] == st["n"]), cid
+        if inside:
+            assert "cannot come from" not in c.diagnosis and "does not come" not in c.diagnosis
+        assert c.quantity == "index" and not c.tolerance_reason

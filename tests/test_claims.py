@@ -220,11 +220,6 @@ def test_policy_errors(tmp_path, body, fragment):
 
 # --- hygiene of the project's claims files ----------------------------------------------------
 
-#: Tables 5.12/5.13 (the chaotic adaptive-law results) keep their former tolerance until issue 11
-#: item 7 settles them; nothing else is exempt.
-PENDING = ("T5.12/", "T5.13/")
-
-
 def _raw_files():
     import tomllib
 
@@ -248,7 +243,7 @@ def test_every_computable_claim_follows_the_tolerance_policy():
     claims = load_chapters(list(claim_files()))
     assert len(claims) > 1500
     for c in claims:
-        if not c.computable or c.id.startswith(PENDING):
+        if not c.computable:
             continue
         assert c.quantity is not None, c.id
         x = as_number(c.printed)

@@ -19,8 +19,14 @@ Reads like the section:
    ``simulate_adaptive_cips`` mixes the two *loops* instead, which is not the section's
    reading).  The **fixed-sum baseline** (alpha = 0,
    w = (1, 1): one two-loop PID with the summed gains) and each candidate alone (w = (1, 0),
-   (0, 1), alpha = 0) run through the same sampled-data model.  Where the raw policy diverges
-   the index is unbounded (reported, diagnosed); a weight-guarded run is shown beside it.
+   (0, 1), alpha = 0) run through the same sampled-data model.  The raw policy is
+   **rounding-sensitive**: whether a run diverges, and the index of a bounded one, change when
+   θ(0) moves by 1e-12 rad.  Its cells are therefore statistics over an ensemble (setting
+   ``ensemble``: θ(0) + k·1e-12 rad, k = -K..K, times the noise seeds; one batch, so the same
+   settings give the same bits): the fraction of runs that diverge and the median / min / max
+   of the index over the bounded runs (regenerated value: the median; inf only when every run
+   diverges), :func:`run_ensemble`, :func:`ensemble_stats`.  The fixed loops (alpha = 0) are
+   checked to be insensitive.  A weight-guarded run is shown beside the raw one.
 3. **Cases** (5.5.2.4): no disturbance, seeded band-limited white noise at the plant input
    (statistics over several seeds; MATLAB's stream cannot be matched), input gain 0.5, 0.4, 2
    and an input delay of 0.02 s.  Exact linear plant (ERRATA), θ(0) = 0.1 rad, 10 s.
@@ -29,7 +35,7 @@ Reads like the section:
    manual pushes of Figure 5.35 as input pulses - simulations, not measurements.
 
 Our own code is only the assembly: the per-design grouping of the candidates' output rows, the
-case grid, statistics over seeds, tables, figures and the baseline comparison.
+case grid, statistics over seeds and perturbations, tables, figures and the baseline comparison.
 """
 
 from __future__ import annotations
@@ -130,6 +136,15 @@ SETTINGS = {
         "linear model (numeric.adaptive steps linear plants only) from theta = 0.2 rad, 40 s; the "
         "manual pushes at 20 s and 30 s as input pulses (amplitude, width not printed); 1 ms "
         "samples as in 5.5.2.4 (with 2 ms the raw run diverges at once: the law depends on dt)"),
+    "ensemble": setting(
+        {"variant": "proposed", "cases": list(FIG_CASES), "theta0_step": 1e-12, "k_max": 4,
+         "k_max_dist": 1, "seeds": "the noise seeds (disturbance case)",
+         "diverged": f"an output (x or theta) non-finite or beyond {DIVERGED:g} at some sample",
+         "statistic": "median over the bounded runs", "check": {"variant": "LQR", "k": 4}},
+        "issue 11 item 7: the raw law's fate and index depend on floating-point rounding, so a "
+        "raw cell is a statistic over runs from theta(0) + k*1e-12 rad, k = -K..K (K = 4; with "
+        "disturbance K = 1 for each noise seed), in one batch; the fixed LQR-PID loop (alpha = "
+        "0, Table 5.13) is checked at k = 4 against its nominal run"),
 }
 
 
@@ -253,35 +268,20 @@ def run_cases(s: dict, cases=FIG_CASES, variants=VARIANTS, *, horizon=None, thet
     dt = dt or _v(s, "dt")
     t = _grid(T, dt)
     th0 = _v(s, "theta0") if theta0 is None else theta0
-    N = _v(s, "derivative_filter")["N"]
-    nz = _v(s, "noise")
-    gains = _v(s, "input_gains")
-    delay = int(round(_v(s, "input_delay") / dt))
     rows = []  # (variant, case, seed index, gain, delay, disturbance)
     for v in variants:
         for c in cases:
             if c == "dist":
-                for j, seed in enumerate(nz["seeds"]):
-                    d = band_limited_white_noise(t, nz["power"], nz["sample_time"], seed)
-                    rows.append((v, c, j, 1.0, 0, d))
+                for j, seed in enumerate(_v(s, "noise")["seeds"]):
+                    rows.append((v, c, j, *_case_input(s, c, t, dt, seed)))
                 continue
-            d = np.zeros_like(t)
-            if c == "hw_push":
-                for tp in push["times"]:
-                    d = d + push["amplitude"] * ((t >= tp) & (t < tp + push["width"]))
-            rows.append((v, c, None, gains.get(c, 1.0), delay if c == "delay" else 0, d))
+            rows.append((v, c, None, *_case_input(s, c, t, dt, push=push)))
     runs: dict = {}
     for guarded in (False, True):
         sel = [r for r in rows if (r[0] == "guarded") == guarded]
         if not sel:
             continue
-        av = [_variant_args(r[0], s) for r in sel]
-        res = run_blend(t, alpha=np.array([a for a, _ in av]), w0=np.array([w for _, w in av]),
-                        input_gain=np.array([r[3] for r in sel]),
-                        input_delay=np.array([r[4] for r in sel]),
-                        disturbance=np.stack([r[5] for r in sel]), theta0=th0, N=N,
-                        eps=_v(s, "eps"), clip=tuple(_v(s, "guard")) if guarded else None,
-                        cost=_v(s, "cost"))
+        res = _run_rows(s, t, sel, th0, guarded)
         for b, (v, c, j, *_rest) in enumerate(sel):
             run = {"t": t, "x": res.y[b, 0], "theta": res.y[b, 1], "i": res.i[b], "w": res.w[b],
                    "diverged_at": int(res.diverged_at[b]), "discarded": int(res.discarded[b]),
@@ -291,6 +291,126 @@ def run_cases(s: dict, cases=FIG_CASES, variants=VARIANTS, *, horizon=None, thet
             else:
                 runs.setdefault((v, c), []).append(run)
     return runs
+
+
+def _case_input(s: dict, c: str, t, dt: float, seed=None, push=None) -> tuple:
+    """``(input gain, input delay in samples, disturbance [nt])`` of case ``c`` (the noise of
+    ``seed`` for the disturbance case, the pulses of ``push`` for ``hw_push``)."""
+    if c == "dist":
+        nz = _v(s, "noise")
+        return 1.0, 0, band_limited_white_noise(t, nz["power"], nz["sample_time"], seed)
+    d = np.zeros_like(t)
+    if c == "hw_push":
+        for tp in push["times"]:
+            d = d + push["amplitude"] * ((t >= tp) & (t < tp + push["width"]))
+    delay = int(round(_v(s, "input_delay") / dt)) if c == "delay" else 0
+    return _v(s, "input_gains").get(c, 1.0), delay, d
+
+
+def _run_rows(s: dict, t, rows: list, theta0, guarded: bool = False) -> AdaptiveResult:
+    """One batch: ``rows`` = ``(variant, case, tag, gain, delay, disturbance)``, ``theta0``
+    scalar or per row."""
+    av = [_variant_args(r[0], s) for r in rows]
+    return run_blend(t, alpha=np.array([a for a, _ in av]), w0=np.array([w for _, w in av]),
+                     input_gain=np.array([r[3] for r in rows]),
+                     input_delay=np.array([r[4] for r in rows]),
+                     disturbance=np.stack([r[5] for r in rows]), theta0=theta0,
+                     N=_v(s, "derivative_filter")["N"], eps=_v(s, "eps"),
+                     clip=tuple(_v(s, "guard")) if guarded else None, cost=_v(s, "cost"))
+
+
+# --- the ensemble of the rounding-sensitive raw law (issue 11 item 7) ------------------------
+
+
+def ensemble_plan(s: dict, cases=None) -> list[tuple]:
+    """The runs of the ensemble, ``(variant, case, seed, k)``: the raw law from θ(0) + k·step,
+    k = -K..K (``k_max``; the disturbance case ``k_max_dist`` for each noise seed), and the
+    check of the fixed LQR-PID loop at k = ``check.k`` (seed: the first)."""
+    e = _v(s, "ensemble")
+    seeds = _v(s, "noise")["seeds"]
+    plan = []
+    for c in e["cases"] if cases is None else cases:
+        K = e["k_max_dist"] if c == "dist" else e["k_max"]
+        for seed in (seeds if c == "dist" else [None]):
+            plan += [(e["variant"], c, seed, k) for k in range(-K, K + 1)]
+    for c in e["cases"] if cases is None else cases:
+        plan.append((e["check"]["variant"], c, seeds[0] if c == "dist" else None,
+                     e["check"]["k"]))
+    return plan
+
+
+def run_ensemble(s: dict, cases=None) -> dict:
+    """Every run of :func:`ensemble_plan` in one batch: ``{(variant, case): [member]}``,
+    ``member = {"seed", "k", "theta0", "idx" (None: diverged), "peak_i", "run"}`` (``run``:
+    the diagnosis of a diverged member, :func:`divergence`).  The same settings give the same
+    members bit for bit (the batch is fixed by the plan)."""
+    e = _v(s, "ensemble")
+    dt = _v(s, "dt")
+    t = _grid(_v(s, "horizon"), dt)
+    plan = ensemble_plan(s, cases)
+    rows = [(v, c, seed, *_case_input(s, c, t, dt, seed)) for v, c, seed, _k in plan]
+    th0 = _v(s, "theta0") + e["theta0_step"] * np.array([k for *_r, k in plan], float)
+    res = _run_rows(s, t, rows, th0)
+    out: dict = {}
+    for b, (v, c, seed, k) in enumerate(plan):
+        idx = indices_of_run(t, res.y[b])
+        run = {"t": t, "x": res.y[b, 0], "theta": res.y[b, 1], "w": res.w[b],
+               "diverged_at": int(res.diverged_at[b]), "discarded": int(res.discarded[b])}
+        out.setdefault((v, c), []).append(
+            {"seed": seed, "k": k, "theta0": float(th0[b]), "idx": idx,
+             "peak_i": float(np.max(np.abs(res.i[b]))) if idx is not None else math.inf,
+             "run": "" if idx is not None else divergence(run)})
+    return out
+
+
+def ensemble_stats(members: list[dict], sig: str, q: str) -> dict:
+    """Over the members of one cell: runs, diverged, fraction diverged, and min / median / max
+    of the index over the bounded runs (all ``inf`` when every run diverged)."""
+    vals = np.array([m["idx"][sig][q] for m in members if m["idx"] is not None], float)
+    n = len(members)
+    nd = n - vals.size
+    if not vals.size:
+        return {"n": n, "diverged": nd, "fraction": 1.0 if n else math.nan,
+                "min": math.inf, "median": math.inf, "max": math.inf}
+    return {"n": n, "diverged": nd, "fraction": nd / n, "min": float(vals.min()),
+            "median": float(np.median(vals)), "max": float(vals.max())}
+
+
+def ensemble_note(s: dict, members: list[dict], sig: str, q: str) -> str:
+    """The cell's note: how many runs diverge, the range and median over the bounded runs."""
+    e = _v(s, "ensemble")
+    st = ensemble_stats(members, sig, q)
+    seeds = list(dict.fromkeys(m["seed"] for m in members if m["seed"] is not None))
+    ks = sorted({m["k"] for m in members})
+    who = (f"seeds {seeds}, " if seeds else "") + (
+        f"theta(0) = {_v(s, 'theta0'):g} + k*{e['theta0_step']:g} rad, k = {ks[0]}..{ks[-1]}")
+    head = (f"ensemble of the raw law: {st['diverged']} of {st['n']} runs ({who}) diverge "
+            f"(diverged: {e['diverged']})")
+    if 0 < st["diverged"] < st["n"]:
+        head = "the raw law is rounding-sensitive: both fates occur; " + head
+    if st["diverged"] == st["n"]:
+        nominal = next((m for m in members if m["k"] == 0), members[0])
+        return head + f"; the index is unbounded (k = 0: {nominal['run']})"
+    return (head + f"; the bounded runs give {q} {sig} in [{st['min']:.5g}, {st['max']:.5g}] "
+            f"(median {st['median']:.5g}: the regenerated value)")
+
+
+def check_change(s: dict, ens: dict, runs: dict, c: str) -> float:
+    """The largest relative change of an index of the check variant (the fixed LQR-PID loop)
+    from its nominal run (``runs``; disturbance: the first seed) to its perturbed ensemble run
+    of case ``c`` (``inf`` if either diverged)."""
+    v = _v(s, "ensemble")["check"]["variant"]
+    nom = runs[(v, c)]
+    nom = nom[0] if isinstance(nom, list) else nom
+    worst = 0.0
+    for m_ in ens[(v, c)]:
+        if m_["idx"] is None or nom["idx"] is None:
+            return math.inf
+        for sig in SIGNALS:
+            for q in INDICES:
+                a, b = m_["idx"][sig][q], nom["idx"][sig][q]
+                worst = max(worst, abs(a - b) / abs(b) if b else abs(a))
+    return worst
 
 
 def seed_stats(rs: list[dict]) -> dict:
@@ -309,7 +429,11 @@ def seed_stats(rs: list[dict]) -> dict:
 
 
 def cell(runs: dict, v: str, c: str, sig: str, q: str) -> float:
-    """A table cell: the index (mean over seeds for the disturbance case); inf if diverged."""
+    """A table cell: the index (mean over seeds for the disturbance case); inf if diverged.
+    The raw law (``proposed``) where ``runs`` holds its ensemble (key ``("ensemble", c)``,
+    :func:`run_ensemble`): the median over the bounded runs (inf if every run diverged)."""
+    if v == "proposed" and ("ensemble", c) in runs:
+        return ensemble_stats(runs[("ensemble", c)], sig, q)["median"]
     r = runs[(v, c)]
     if isinstance(r, list):
         return seed_stats(r)[(sig, q)]["mean"]
@@ -360,13 +484,19 @@ def adaptive_cips(s: dict) -> StudyOutput:
     out = StudyOutput()
     chk = _candidates(out, s)
     runs = run_cases(s)
-    _tables(out, s, runs)
+    ens = run_ensemble(s)
+    e = _v(s, "ensemble")
+    for c in e["cases"]:
+        runs[("ensemble", c)] = ens[(e["variant"], c)]
+    _tables(out, s, runs, ens)
+    _ensemble_table(out, s, runs)
     _figures(out, s, runs)
     _text_claims(out, s, runs, chk)
     hw = _hardware(out, s)
     out.section("Fixed-sum baseline: how much of the improvement is the sum",
                 _baseline_html(runs))
-    out.section("Raw policy: divergence and the guarded run", _divergence_html(s, runs, hw))
+    out.section("Raw policy: rounding sensitivity, divergence and the guarded run",
+                _divergence_html(s, runs, hw))
     out.section("Candidates: checks of the inputs", _candidates_html(s, chk))
     return out
 
@@ -425,8 +555,11 @@ def _candidates_html(s: dict, chk: dict) -> str:
            "does (non-negative max real part above)") + ".</p>")
 
 
-def _tables(out: StudyOutput, s: dict, runs: dict) -> None:
+def _tables(out: StudyOutput, s: dict, runs: dict, ens: dict) -> None:
     st = _used(s, "noise", "input_gains", "input_delay")
+    st_raw = _used(s, "noise", "input_gains", "input_delay", "ensemble")
+    chk = _v(s, "ensemble")["check"]
+    change = {c: check_change(s, ens, runs, c) for c in CASES}
     cols = ["Perf. Indices"] + [f"{CASE_LABELS[c]} {sig}" for c in CASES
                                 for sig in ("x", "θ")]
     for v, (tag, tid, title) in TABLES.items():
@@ -439,6 +572,11 @@ def _tables(out: StudyOutput, s: dict, runs: dict) -> None:
                     val = cell(runs, v, c, sig, q)
                     note = ""
                     r = runs[(v, c)]
+                    if v == "proposed" and ("ensemble", c) in runs:
+                        out.value(cid, val, settings=st_raw,
+                                  note=ensemble_note(s, runs[("ensemble", c)], sig, q))
+                        cells.append({"claim": cid})
+                        continue
                     if c == "dist":
                         ss = seed_stats(r)
                         note = (f"mean over {ss['n']} seeds {_v(s, 'noise')['seeds']} "
@@ -447,6 +585,12 @@ def _tables(out: StudyOutput, s: dict, runs: dict) -> None:
                                 f"{ss[(sig, q)]['min']:.5g}, max {ss[(sig, q)]['max']:.5g}")
                     elif not math.isfinite(val):
                         note = divergence(r) + " (the index is unbounded)"
+                    if v == chk["variant"]:
+                        note = _join(note, f"alpha = 0 holds the weights (a fixed linear loop): "
+                                           f"theta(0) + {chk['k']}*"
+                                           f"{_v(s, 'ensemble')['theta0_step']:g} rad moves "
+                                           f"its indices by {change[c]:.1e} relative at most "
+                                           "(not rounding-sensitive)")
                     out.value(cid, val, settings=st, note=note)
                     cells.append({"claim": cid})
             rows.append(cells)
@@ -455,10 +599,14 @@ def _tables(out: StudyOutput, s: dict, runs: dict) -> None:
             for q in INDICES:
                 rows.append([f"{LABELS[e]}: {q}"] + [{"value": cell(runs, e, c, sig, q)}
                                                       for c in CASES for sig in SIGNALS])
+        raw = ("The raw law is rounding-sensitive: each of its cells is the median over the "
+               "bounded runs of an ensemble (θ(0) perturbed by k·1e-12 rad, and the noise "
+               "seeds): see 'Table 5.12 ensemble'; inf = every run of the ensemble diverged. "
+               if v == "proposed" else "")
         out.table(tid, title + " (extra rows: regenerated baselines, not printed)", cols, rows,
-                  notes="Exact linear CIPS, θ(0) = 0.1 rad, 10 s, 1 ms samples, N = 100; "
+                  notes=raw + "Exact linear CIPS, θ(0) = 0.1 rad, 10 s, 1 ms samples, N = 100; "
                         "'With disturbance': mean over the seeds (see the seed table); inf = "
-                        "the raw run diverged (unbounded index, see the divergence section).")
+                        "a run diverged (unbounded index, see the divergence section).")
         out.artifact(tid, "regenerated")
     # seed statistics of the disturbance case
     srows = []
@@ -473,6 +621,38 @@ def _tables(out: StudyOutput, s: dict, runs: dict) -> None:
               f"seeds {_v(s, 'noise')['seeds']}", ["Controller", "signal", *INDICES, "diverged"],
               srows, notes="Band-limited white noise, power 0.01, 1 ms, numpy default_rng(seed); "
                            "MATLAB's generator cannot be matched (ERRATA).")
+
+
+def _join(*parts: str) -> str:
+    return "; ".join(p for p in parts if p)
+
+
+def _ensemble_table(out: StudyOutput, s: dict, runs: dict) -> None:
+    """Per raw-law cell: the runs of the ensemble, how many diverge, and the median / min / max
+    over the bounded runs beside the printed value (the claim column)."""
+    e = _v(s, "ensemble")
+    rows = []
+    for c in e["cases"]:
+        members = runs[("ensemble", c)]
+        for sig in SIGNALS:
+            for q in INDICES:
+                st = ensemble_stats(members, sig, q)
+                med = ({"claim": f"{TABLES['proposed'][0]}/{c}/{sig}/{q}"} if c in CASES
+                       else {"value": st["median"]})
+                rows.append([CASE_LABELS[c], "x" if sig == "x" else "θ", q, med,
+                             {"value": st["n"]}, f"{st['diverged']} ({100 * st['fraction']:.0f} %)",
+                             {"value": st["min"]}, {"value": st["max"]}])
+    out.table("Table 5.12 ensemble", "Proposed approach (raw law): statistics over perturbed "
+              "initial states and noise seeds (regenerated, not printed)",
+              ["Case", "signal", "Index", "median of the bounded runs", "runs", "diverged",
+               "bounded min", "bounded max"], rows,
+              notes=f"Runs from θ(0) = {_v(s, 'theta0'):g} + k·{e['theta0_step']:g} rad, k = "
+                    f"-{e['k_max']}..{e['k_max']} (with disturbance: k = -{e['k_max_dist']}.."
+                    f"{e['k_max_dist']} for each of the seeds {_v(s, 'noise')['seeds']}), one "
+                    f"batch; diverged: {e['diverged']}. The printed value can come from the law "
+                    "where it lies in [bounded min, bounded max]; a single run's fate or index "
+                    "is not the law's (the figures draw the nominal run, k = 0, of another "
+                    "batch). 'Decreasing gain 0.4' has no printed column (Figure 5.29 only).")
 
 
 def _text_claims(out: StudyOutput, s: dict, runs: dict, chk: dict) -> None:
@@ -490,6 +670,19 @@ def _text_claims(out: StudyOutput, s: dict, runs: dict, chk: dict) -> None:
     for v in ("proposed", "LQR", "guarded"):
         t, i = _trim(runs[(v, "nodist")], "i")
         peak[v] = float(np.max(np.abs(i))) if i.size else math.inf
+    members = runs.get(("ensemble", "nodist"))
+    if members is not None:  # the raw law is rounding-sensitive: the verdict of the median run
+        pk = np.array([m_["peak_i"] for m_ in members if m_["idx"] is not None], float)
+        med = float(np.median(pk)) if pk.size else math.inf
+        within = med <= peak["LQR"]
+        rng = f"in [{pk.min():.4g}, {pk.max():.4g}] (median {med:.4g})" if pk.size else "none"
+        note = (f"raw law ensemble (setting 'ensemble'): {len(members) - pk.size} of "
+                f"{len(members)} runs diverge; peak |i| of the bounded runs {rng}, "
+                f"{int(np.sum(pk <= peak['LQR']))} of {pk.size} within LQR-PID's "
+                f"{peak['LQR']:.4g} (the verdict: the median's); guarded {peak['guarded']:.4g}")
+        out.value("S5.5.2.4/case1/peak-u-within-LQR", "true" if within else "false",
+                  settings=_used(s, "ensemble"), note=note)
+        return
     raw_ok = runs[("proposed", "nodist")]["idx"] is not None
     within = raw_ok and peak["proposed"] <= peak["LQR"]
     out.value("S5.5.2.4/case1/peak-u-within-LQR", "true" if within else "false", settings=st,
@@ -572,7 +765,9 @@ def _figures(out: StudyOutput, s: dict, runs: dict) -> None:
     for c in FIG_CASES:
         fid, title = FIGURES[c]
         note = ("Exact linear CIPS; raw runs are drawn up to their divergence; the guarded run "
-                f"clips the weights to {_v(s, 'guard')} (our addition).")
+                f"clips the weights to {_v(s, 'guard')} (our addition). The raw law is "
+                "rounding-sensitive: the raw run drawn is one realisation (θ(0) = 0.1 rad "
+                "exactly); its fate over perturbed initial states is in 'Table 5.12 ensemble'.")
         if c == "dist":
             note += f" Disturbance: numpy seed {seed} (one of the seeds of the table)."
         out.figure(fid, title, _panels(runs, c, T), layout=[2, 2], note=note)
@@ -605,6 +800,9 @@ def _hardware(out: StudyOutput, s: dict) -> dict:
                 note = "simulated counterpart (exact linear model), not a measurement"
                 if r["idx"] is None:
                     note += "; " + divergence(r)
+                if v == "proposed":
+                    note += ("; one run of the rounding-sensitive raw law (its fate over "
+                             "perturbed initial states at 10 s: 'Table 5.12 ensemble')")
                 out.value(f"T5.15/{key}/{sig}/{q}", val, settings=st, note=note)
     rows = [[q] + [{"claim": f"T5.15/{k}/{sig}/{q}"} for k in ("proposed", "LQR", "SBL")
                    for sig in SIGNALS] for q in INDICES]
@@ -678,9 +876,11 @@ def _baseline_html(runs: dict) -> str:
         n = baseline_counts(runs, c)
         b = {sig: baseline_share(runs, c, sig, "ISE") for sig in SIGNALS}
         rel = {sig: 100 * (b[sig]["sum"] / b[sig]["best"] - 1) for sig in SIGNALS}
-        raw = ("diverges (unbounded indices)" if n["raw diverged"] else
-               f"beats the best candidate in {n['raw<best']}/{n['cells']} cells and the fixed sum "
-               f"in {n['raw<sum']}/{n['cells']}")
+        raw = ("diverges in every run of its ensemble (unbounded indices)"
+               if n["raw diverged"] == n["cells"] else
+               f"(median of the bounded runs of its ensemble) beats the best candidate in "
+               f"{n['raw<best']}/{n['cells']} cells and the fixed sum in "
+               f"{n['raw<sum']}/{n['cells']}")
         summary.append(
             f"<li><b>{html.escape(CASE_LABELS[c])}</b>: the fixed sum beats the best single "
             f"candidate in {n['sum<best']}/{n['cells']} cells (ISE x {rel['x']:+.0f} %, ISE θ "
@@ -688,7 +888,9 @@ def _baseline_html(runs: dict) -> str:
             f"guarded run beats the best candidate in {n['guarded<best']}/{n['cells']} and the "
             f"fixed sum in {n['guarded<sum']}/{n['cells']}.</li>")
     lines = ["<p>In plain terms (regenerated values; cells = x and θ times ISE, IAE, ITSE, "
-             "ITAE; disturbance case: means over the seeds):</p><ul>" + "".join(summary)
+             "ITAE; disturbance case: means over the seeds; the raw adaptive law: medians over "
+             "the bounded runs of its ensemble, 'Table 5.12 ensemble'):</p><ul>"
+             + "".join(summary)
              + "</ul><p>The printed Table 5.12 is to be read against this: the adaptive run "
              "starts from the fixed sum, so any improvement the sum gives is not the policy's. "
              "The rows below give the numbers per cell.</p>",
@@ -720,6 +922,15 @@ def _baseline_html(runs: dict) -> str:
 
 
 def _divergence_html(s: dict, runs: dict, hw: dict) -> str:
+    e = _v(s, "ensemble")
+    fates = []
+    for c in e["cases"]:
+        members = runs[("ensemble", c)]
+        st = ensemble_stats(members, "theta", "ISE")
+        fates.append(f"<li>{html.escape(CASE_LABELS[c])}: {st['diverged']} of {st['n']} runs "
+                     f"diverge" + ("" if st["diverged"] == st["n"] else
+                                   f"; ISE θ of the bounded runs in [{st['min']:.4g}, "
+                                   f"{st['max']:.4g}], median {st['median']:.4g}") + "</li>")
     items = []
     for key, r in list(runs.items()) + list(hw.items()):
         v, c = key
@@ -736,6 +947,14 @@ def _divergence_html(s: dict, runs: dict, hw: dict) -> str:
             "rule) divides by di/dt; each zero crossing of di/dt gives a large update (bounded "
             f"only by the regularisation eps = {_v(s, 'eps'):g}), and a weight that leaves the "
             "stabilising set makes the blended loop diverge (ERRATA: ψ > 0 is not sufficient). "
-            "Runs that diverge are reported as unbounded indices (inf):</p><ul>" + body +
+            "Whether that happens depends on floating-point rounding: moving θ(0) by 1e-12 rad "
+            "(or changing the noise seed) turns a bounded run into a diverging one and back, "
+            "and moves the index of a bounded run by orders of magnitude. The raw law's cells "
+            "are therefore statistics over an ensemble (setting 'ensemble': θ(0) + k·"
+            f"{e['theta0_step']:g} rad, k = -{e['k_max']}..{e['k_max']}, with disturbance k = "
+            f"-{e['k_max_dist']}..{e['k_max_dist']} per seed; diverged: {e['diverged']}), "
+            "never one run's fate:</p><ul>" + "".join(fates) + "</ul>"
+            "<p>The runs of the figures and of the hardware counterpart are single "
+            "realisations (θ(0) exactly as stated); those that diverge:</p><ul>" + body +
             f"</ul><p>The guarded run clips both weights to {_v(s, 'guard')} after each "
             "update (our addition, not in the thesis).</p>")
