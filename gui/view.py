@@ -538,19 +538,23 @@ class GuiView:
                 f.legend.label_text_font_size = "8pt"
             self.renderers[r.id] = rends
         opts = {r.label: r.id for r in runs}
-        self.anim_select.options = opts
-        self.csv_select.options = opts
         if runs:
             tmax = max(float(r.t[-1]) for r in runs)
             self.plots[0].x_range.start, self.plots[0].x_range.end = 0.0, tmax
         if new:
             last = new[-1]
-            self.csv_select.value = last.id
-            self.anim_select.value = last.id  # starts the animation of the new run
+            # options and value in ONE update: set one after the other, the browser's select
+            # could send back its previous value after the options arrive and restart the
+            # animation of the older run (seen in the browser test under load)
+            self.csv_select.param.update(options=opts, value=last.id)
+            self.anim_select.param.update(options=opts, value=last.id)  # starts its animation
             if self.anim_run is None or self.anim_run.id != last.id:
                 self._animate(last)
-        elif not runs:
-            self._clear_anim()
+        else:
+            self.anim_select.options = opts
+            self.csv_select.options = opts
+            if not runs:
+                self._clear_anim()
 
     def _run_data(self, r, k):
         return {"t": r.t[:k], "pos": _sanitise(r.position[:k]),
