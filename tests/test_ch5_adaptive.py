@@ -338,7 +338,9 @@ def test_raw_cells_are_the_ensemble_medians(output):
     assert "ensemble" in v["S5.5.2.4/case1/peak-u-within-LQR"]["note"]
 
 
-@pytest.mark.xfail(strict=True, reason="KNOWN DEFECT (issue 11 item 7, open): T5.12/dist/x/ISE's diagnosis (printed outside the bounded range) is stale after the adaptive-simulator change")
+@pytest.mark.xfail(strict=True, reason=(
+    "KNOWN DEFECT (issue 11 item 7, open): T5.12/dist/x/ISE's diagnosis (printed "
+    "outside the bounded range) is stale after the adaptive-simulator change"))
 @pytest.mark.slow
 def test_claims_diagnoses_agree_with_the_study_ensemble():
     """The diagnoses of Table 5.12 (reports/claims/ch5.toml) say what the study's own ensemble

@@ -118,7 +118,9 @@ def test_gain_004_is_unstable_even_for_the_fixed_sum(runs):
     assert m.frozen_poles(1.0, 1.0, 1.0).real.max() < 0
 
 
-@pytest.mark.xfail(strict=True, reason="KNOWN DEFECT (issue 10 item 5, open): the adaptive simulator's derivative fix is unfinished; this run's divergence changed with it")
+@pytest.mark.xfail(strict=True, reason=(
+    "KNOWN DEFECT (issue 10 item 5, open): the adaptive simulator's derivative fix is "
+    "unfinished; this run's divergence changed with it"))
 def test_existing_logic_divergence_is_reported_not_hidden(runs, study_out):
     """The raw law with alpha = 1 diverges without disturbance (non-finite outputs): its index is
     None in the runs and the claim value is inf with a note; every other cell is finite and its
