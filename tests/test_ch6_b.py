@@ -191,8 +191,8 @@ def test_reference_form_of_the_load_matches_the_load_path():
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "KNOWN DEFECT (issue 10 item 5, open): on the LFC/MIMO path the adaptive "
-    "simulator's fixed sum is not yet the summed PID's loop"))
+    "KNOWN (issue 10 item 5, open): the fixed sum equals the summed PID exactly; the old "
+    "'< 1 %' weight-movement threshold (w2 moves 2.3 % in the continuous loop) needs re-deriving"))
 def test_fixed_sum_is_the_summed_pid_and_alpha_one_barely_moves():
     p, t, loop, dfd = _setup(1e-3, 8.0)
     c1, c2 = PID(*C1, N=100.0), PID(*C2, N=100.0)
