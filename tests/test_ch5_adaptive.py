@@ -338,16 +338,14 @@ def test_raw_cells_are_the_ensemble_medians(output):
     assert "ensemble" in v["S5.5.2.4/case1/peak-u-within-LQR"]["note"]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "KNOWN DEFECT (issue 11 item 7, open): T5.12/dist/x/ISE's diagnosis (printed "
-    "outside the bounded range) is stale after the adaptive-simulator change"))
 @pytest.mark.slow
 def test_claims_diagnoses_agree_with_the_study_ensemble():
     """The diagnoses of Table 5.12 (reports/claims/ch5.toml) say what the study's own ensemble
     (its settings, 10 s) shows: 'lies inside' exactly where the printed value is within [min,
     max] of the bounded runs (and then never that it cannot come from the law), 'Every run of
     the ensemble diverges' exactly where all do; the Case 1 peak statement's diagnosis matches
-    the median bounded run.  Rerun when the simulator changes (~75 runs of 10 s)."""
+    the median bounded run.  Rerun when the simulator changes (~75 runs of 10 s); the
+    diagnoses are rewritten from the ensembles by ``scripts/ensemble_diagnoses.py``."""
     from pathlib import Path
 
     from reports.claims import load_file

@@ -118,24 +118,51 @@ def test_gain_004_is_unstable_even_for_the_fixed_sum(runs):
     assert m.frozen_poles(1.0, 1.0, 1.0).real.max() < 0
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "KNOWN DEFECT (issue 10 item 5, open): the adaptive simulator's derivative fix is "
-    "unfinished; this run's divergence changed with it"))
-def test_existing_logic_divergence_is_reported_not_hidden(runs, study_out):
-    """The raw law with alpha = 1 diverges without disturbance (non-finite outputs): its index is
-    None in the runs and the claim value is inf with a note; every other cell is finite and its
-    run bounded."""
-    r = runs["res"]["existing"]
-    b = runs["keys"].index("nominal")
-    assert not np.all(np.isfinite(r.y[b])) or np.abs(r.y[b]).max() > m.UNBOUNDED
-    assert runs["idx"]["existing"]["nominal"] is None
-    v = study_out.values["T5.17/nominal/x/ISE"]
-    assert v["regenerated"] == "inf" and "unbounded" in v["note"]
+def test_existing_logic_is_an_ensemble_statistic(runs, study_out):
+    """The existing logic (raw law, alpha = 1) is rounding-sensitive, so each Table 5.17 cell
+    is a statistic over its ensemble (issue 11 item 7), not one run's fate: the cell is the
+    median of the index over the bounded runs (inf exactly when every run diverged) and its note
+    says how many of how many runs diverge; the ensemble has 2K + 1 = 9 runs per case (K = 1 for
+    each noise seed)."""
+    s = small_settings()
+    ens = runs["ensemble"]
+    seeds = s["noise"]["value"]["seeds"]
+    assert {c: len(v) for c, v in ens.items()} == {
+        c: 3 * len(seeds) if c == "noise" else 9 for c in m.CASES}
+    for case in m.CASES:
+        for sig in m.SIGNALS:
+            for q in m.INDICES:
+                vals = [mm["idx"][sig][q] for mm in ens[case] if mm["idx"] is not None]
+                v = study_out.values[f"T5.17/{case}/{sig}/{q}"]
+                if vals:
+                    assert v["regenerated"] == pytest.approx(float(np.median(vals)), rel=1e-12)
+                else:
+                    assert v["regenerated"] == "inf" and "the index is unbounded" in v["note"]
+                nd = len(ens[case]) - len(vals)
+                assert f"{nd} of {len(ens[case])} runs" in v["note"]
     for cid, val in study_out.values.items():
         if cid.startswith(("T5.16/", "T5.17/")):
             reg = val["regenerated"]
             assert reg == "inf" or (isinstance(reg, float) and np.isfinite(reg) and reg >= 0)
-            assert (reg == "inf") == bool(val["note"])
+            if cid.startswith("T5.16/"):
+                assert (reg == "inf") == bool(val["note"])
+
+
+def test_existing_logic_fate_depends_on_rounding():
+    """Why the ensemble: the existing logic's runs change fate or index under 1e-12 rad
+    changes of theta(0): in some case both fates occur or the bounded runs' ISE spreads by more
+    than 1e-6 relative (the fixed loops move by ~1e-11 under such a change).  Even the batch a
+    run is computed in matters: the k = 0 member differs from the study's single run of the
+    same case (measured 5 % in ISE of x on these settings): the matrix exponential's scaling is
+    shared within a batch, which changes the rounding."""
+    s = small_settings()
+    R = m.runs(s)
+    spread = []
+    for case in m.CASES:
+        st = m.ensemble_cell(R["ensemble"][case], "x", "ISE")
+        both = 0 < st["diverged"] < st["n"]
+        spread.append(both or (st["diverged"] == 0 and st["max"] > st["min"] * (1 + 1e-6)))
+    assert any(spread)
 
 
 def test_fixed_sum_weights_are_held_at_one(runs):
@@ -211,3 +238,30 @@ def test_noise_stats_and_cells():
     idx["noise/2"] = None
     assert m.noise_stats(idx, [1, 2]) is None
     assert m.table_cell(idx, "noise", "x", "ISE", [1, 2]) == np.inf
+
+
+@pytest.mark.slow
+def test_t517_diagnoses_agree_with_the_ensemble():
+    """The diagnoses of Table 5.17 (reports/claims/ch5.toml) say what the study's ensemble (its
+    own settings, 10 s) shows: 'lies inside' exactly where the printed value is within [min,
+    max] of the bounded runs, 'lies outside' where it is not and some run is bounded, 'Every
+    run of the ensemble diverges' exactly where all do, 'both fates occur' exactly where some
+    but not all do.  Rewritten by ``scripts/ensemble_diagnoses.py`` after a simulator change."""
+    from pathlib import Path
+
+    from reports.claims import load_file
+
+    R = m.runs({k: dict(v) for k, v in m.SETTINGS.items()})
+    path = Path(__file__).resolve().parents[1] / "reports" / "claims" / "ch5.toml"
+    claims = {c.id: c for c in load_file(path, chapter="ch5") if c.id.startswith("T5.17/")}
+    assert len(claims) == len(m.CASES) * len(m.SIGNALS) * len(m.INDICES)
+    for cid, c in claims.items():
+        _t, case, sig, q = cid.split("/")
+        st = m.ensemble_cell(R["ensemble"][case], sig, q)
+        inside = st["min"] <= c.value <= st["max"]
+        assert ("lies inside the range of the bounded runs" in c.diagnosis) == inside, (cid, st)
+        assert ("lies outside" in c.diagnosis) == (not inside and st["diverged"] < st["n"]), cid
+        assert ("Every run of the ensemble diverges" in c.diagnosis) == \
+            (st["diverged"] == st["n"]), cid
+        assert ("both fates occur" in c.diagnosis) == (0 < st["diverged"] < st["n"]), cid
+        assert c.quantity == "index"

@@ -190,20 +190,34 @@ def test_reference_form_of_the_load_matches_the_load_path():
     assert 3.5 < err[1e-3] / err[5e-4] < 4.5
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "KNOWN (issue 10 item 5, open): the fixed sum equals the summed PID exactly; the old "
-    "'< 1 %' weight-movement threshold (w2 moves 2.3 % in the continuous loop) needs re-deriving"))
-def test_fixed_sum_is_the_summed_pid_and_alpha_one_barely_moves():
+def test_fixed_sum_is_the_summed_pid_and_alpha_one_hardly_acts():
+    """alpha = 0 with both candidates at weight 1 is the loop of the summed PID (to rounding).
+    With alpha = 1 (the implied rate) the weights move (max |w - 1| measured 0.047 over the run)
+    but the adaptation hardly acts, the study's finding (S6.4.2, fixed-sum baseline): its error
+    stays within 5 % of the distance between the fixed sum and the better single candidate,
+    both in the peak difference (measured 3.2 %) and in ISE (measured 0.8 %).  (Until issue 10
+    item 5 the output was held over a sample and the weights moved < 1 %; the continuous loop
+    is more sensitive where di/dt passes near 0, so a bound on the weights alone was a property
+    of the held model.)"""
     p, t, loop, dfd = _setup(1e-3, 8.0)
     c1, c2 = PID(*C1, N=100.0), PID(*C2, N=100.0)
     both = PID(*np.add(C1, C2), N=100.0)
-    r = simulate_adaptive([loop] * 3, [[c1, c2], [c1, c2], [both, both]], t,
-                          alpha=np.array([0.0, 1.0, 0.0]),
-                          w0=np.array([[1.0, 1.0], [1.0, 1.0], [1.0, 0.0]]), reference=-dfd)
-    assert np.max(np.abs(r.e[0] - r.e[2])) < 1e-12  # linear: the same loop (Δf ~ 1e-3 Hz)
-    w = r.w[1][:, -1]
-    assert np.all(np.abs(w - 1.0) < 1e-2)  # alpha = 1: weights move by < 1 %
-    assert not np.allclose(w, 1.0, rtol=0, atol=1e-12)  # ... but they do move
+    r = simulate_adaptive([loop] * 5, [[c1, c2], [c1, c2], [both, both], [c1, c1], [c2, c2]], t,
+                          alpha=np.array([0.0, 1.0, 0.0, 0.0, 0.0]),
+                          w0=np.array([[1.0, 1.0], [1.0, 1.0], [1.0, 0.0], [1.0, 0.0],
+                                       [1.0, 0.0]]), reference=-dfd)
+    e_sum, e_ad = r.e[0], r.e[1]
+    assert np.max(np.abs(e_sum - r.e[2])) < 1e-12  # linear: the same loop (Δf ~ 1e-3 Hz)
+    assert np.all(r.discarded == 0) and np.all(np.isfinite(r.e))
+    w = r.w[1]
+    assert 1e-3 < np.max(np.abs(w - 1.0)) < 0.1  # the weights do move, by a few per cent
+
+    def ise(x):
+        return float(np.trapezoid(x ** 2, t))
+    best = min((3, 4), key=lambda b: ise(r.e[b]))
+    gap_peak = np.max(np.abs(r.e[best] - e_sum))
+    assert np.max(np.abs(e_ad - e_sum)) < 0.05 * gap_peak
+    assert abs(ise(e_ad) - ise(e_sum)) < 0.05 * abs(ise(r.e[best]) - ise(e_sum))
 
 
 def test_law_table_and_635_coefficients():

@@ -18,7 +18,8 @@ Reads like Section 4.3:
    ``g_n = u_n (d e_inst/dt)/(di/dt)``, ``w_n <- w_n - alpha g_n``, alpha = 1, all initial
    weights 1, output derivatives from the state-space model, regularised division), the
    **fixed-sum baseline** (alpha = 0: the sum of the candidates, the adaptive run's starting
-   controller) and each candidate alone (one candidate, alpha = 0: the same sampled-data model).
+   controller) and each candidate alone (one candidate, alpha = 0: the same simulator, a
+   continuous loop with the weights held over a sample).
    Not printed, as an extra row and trace: the **modified policy of Section 4.4**
    (``policy="modified"``: median-filtered gradient, (4.60) read with damping, weight guard) with
    the readings of ``reports/studies/ch5_modified.py`` (alpha = 0.1, window 5, epsilon 0.9,

@@ -19,7 +19,8 @@ Reads like the section:
    ``simulate_adaptive_cips`` mixes the two *loops* instead, which is not the section's
    reading).  The **fixed-sum baseline** (alpha = 0,
    w = (1, 1): one two-loop PID with the summed gains) and each candidate alone (w = (1, 0),
-   (0, 1), alpha = 0) run through the same sampled-data model.  The raw policy is
+   (0, 1), alpha = 0) run through the same simulator (a continuous loop, the weights held
+   over a sample).  The raw policy is
    **rounding-sensitive**: whether a run diverges, and the index of a bounded one, change when
    θ(0) moves by 1e-12 rad.  Its cells are therefore statistics over an ensemble (setting
    ``ensemble``: θ(0) + k·1e-12 rad, k = -K..K, times the noise seeds; one batch, so the same
@@ -47,7 +48,7 @@ import math
 import numpy as np
 import sympy
 
-from numeric import cips
+from numeric import cips, ensemble
 from numeric.adaptive import (
     AdaptiveResult,
     band_limited_white_noise,
@@ -365,15 +366,9 @@ def run_ensemble(s: dict, cases=None) -> dict:
 
 def ensemble_stats(members: list[dict], sig: str, q: str) -> dict:
     """Over the members of one cell: runs, diverged, fraction diverged, and min / median / max
-    of the index over the bounded runs (all ``inf`` when every run diverged)."""
-    vals = np.array([m["idx"][sig][q] for m in members if m["idx"] is not None], float)
-    n = len(members)
-    nd = n - vals.size
-    if not vals.size:
-        return {"n": n, "diverged": nd, "fraction": 1.0 if n else math.nan,
-                "min": math.inf, "median": math.inf, "max": math.inf}
-    return {"n": n, "diverged": nd, "fraction": nd / n, "min": float(vals.min()),
-            "median": float(np.median(vals)), "max": float(vals.max())}
+    of the index over the bounded runs (all ``inf`` when every run diverged):
+    :func:`numeric.ensemble.stats`."""
+    return ensemble.stats(None if m["idx"] is None else m["idx"][sig][q] for m in members)
 
 
 def ensemble_note(s: dict, members: list[dict], sig: str, q: str) -> str:

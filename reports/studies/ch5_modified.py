@@ -44,6 +44,7 @@ import sympy as sp
 from derive import adaptive_stability as das
 from derive.codegen import generate
 from numeric import adaptive as na
+from numeric import ensemble
 from numeric.cips import closed_loop_poles
 from numeric.indices import performance_indices
 from reports.studies.ch5_robust import GAINS, pids
@@ -98,6 +99,14 @@ SETTINGS = {
     "existing_guarded": setting(
         {"alpha": 0.1, "clip": [0.5, 1.5], "eps": 1e-6},
         "like-for-like: the raw law with the modified policy's alpha and weight guard"),
+    "ensemble": setting(
+        {"policy": "existing", "theta0_step": 1e-12, "k_max": 4, "k_max_noise": 1,
+         "diverged": f"x or theta non-finite or beyond {UNBOUNDED:g} at some sample",
+         "statistic": "median over the bounded runs"},
+        "issue 11 item 7: the existing logic (raw law, alpha = 1) is rounding-sensitive (its "
+        "fate flips with a 1e-12 rad change of theta(0)), so a Table 5.17 cell is a statistic "
+        "over runs from theta(0) + k*1e-12 rad, k = -K..K (K = 4; with disturbance K = 1 for "
+        "each noise seed), in one batch"),
     "noise": setting(
         {"power": 0.01, "sample_time": 1e-3, "seeds": [23341, 1, 2, 3, 4]},
         "5.5.2.4: white Gaussian noise of power 0.01 at 1 ms on the plant input; MATLAB's "
@@ -290,7 +299,72 @@ def run_policies(s: dict) -> dict:
     res["sum"] = _slice(r, slice(B, 2 * B))
     idx = {name: {k: _indices(t, res[name], b) for b, k in enumerate(sc["keys"])}
            for name in POLICIES}
-    return {"t": t, "keys": sc["keys"], "res": res, "idx": idx, "cands": cands}
+    return {"t": t, "keys": sc["keys"], "res": res, "idx": idx, "cands": cands,
+            "ensemble": run_ensemble(s, t, sc, cands)}
+
+
+def ensemble_plan(s: dict) -> list[tuple]:
+    """The runs of the Table 5.17 ensemble, ``(case, key, k)``: each table case's scenario key
+    (``noise/<seed>`` for every seed of the disturbance case) from θ(0) + k·step, k = -K..K."""
+    e = s["ensemble"]["value"]
+    plan = []
+    for case in CASES:
+        keys = ([f"noise/{sd}" for sd in s["noise"]["value"]["seeds"]] if case == "noise"
+                else [case])
+        K = e["k_max_noise"] if case == "noise" else e["k_max"]
+        plan += [(case, key, k) for key in keys for k in ensemble.perturbations(K)]
+    return plan
+
+
+def run_ensemble(s: dict, t: np.ndarray, sc: dict, cands: list) -> dict:
+    """Every run of :func:`ensemble_plan` in one batch (the policy of setting ``ensemble``):
+    ``{case: [{"key", "k", "theta0", "idx" (None: diverged)}]}``."""
+    e = s["ensemble"]["value"]
+    plan = ensemble_plan(s)
+    rows = [sc["keys"].index(key) for _c, key, _k in plan]
+    th0 = np.array([sc["theta0"][b] + e["theta0_step"] * k
+                    for b, (_c, _key, k) in zip(rows, plan, strict=True)])
+    batch = {"input_gain": [sc["input_gain"][b] for b in rows],
+             "input_delay": [sc["input_delay"][b] for b in rows], "theta0": th0,
+             "input_disturbance": sc["input_disturbance"][rows]}
+    res = simulate_candidates(cands, t, **batch, **_policy_kwargs(s, e["policy"]))
+    out: dict = {}
+    for b, (case, key, k) in enumerate(plan):
+        out.setdefault(case, []).append({"key": key, "k": k, "theta0": float(th0[b]),
+                                         "idx": _indices(t, res, b)})
+    return out
+
+
+def ensemble_cell(members: list[dict], sig: str, k: str) -> dict:
+    """:func:`numeric.ensemble.stats` of one index over a case's ensemble members."""
+    return ensemble.stats(None if m["idx"] is None else m["idx"][sig][k] for m in members)
+
+
+def ensemble_note(s: dict, members: list[dict], sig: str, k: str) -> str:
+    """How many runs of the cell's ensemble diverge, and the range and median of the bounded."""
+    e = s["ensemble"]["value"]
+    st = ensemble_cell(members, sig, k)
+    seeds = sorted({m["key"].split("/")[1] for m in members if m["key"].startswith("noise/")},
+                   key=int)
+    ks = sorted({m["k"] for m in members})
+    who = (f"seeds {', '.join(seeds)}; " if seeds else "") + (
+        f"theta(0) + k*{e['theta0_step']:g} rad, k = {ks[0]}..{ks[-1]}")
+    head = (f"ensemble of the existing logic: {st['diverged']} of {st['n']} runs ({who}) "
+            f"diverge ({e['diverged']})")
+    if 0 < st["diverged"] < st["n"]:
+        head = "rounding-sensitive: both fates occur; " + head
+    if st["diverged"] == st["n"]:
+        return head + "; the index is unbounded"
+    return (head + f"; the bounded runs give {k} {sig} in [{st['min']:.5g}, {st['max']:.5g}] "
+            f"(median {st['median']:.5g}: the regenerated value)")
+
+
+def policy_cell(R: dict, pol: str, case: str, sig: str, k: str, seeds: list) -> float:
+    """A cell of policy ``pol``: the ensemble median for the ensemble's policy (the existing
+    logic), else :func:`table_cell` of its run."""
+    if pol == R.get("ensemble_policy", "existing") and "ensemble" in R:
+        return ensemble_cell(R["ensemble"][case], sig, k)["median"]
+    return table_cell(R["idx"][pol], case, sig, k, seeds)
 
 
 def noise_stats(idx: dict, seeds: list) -> dict | None:
@@ -449,17 +523,20 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
               ("existing_guarded", "sum")))
     cells = {}
     for tag, tab, pol, title, extra in specs:
-        st = _used(s, pol)
+        st = _used(s, pol, *(("ensemble",) if pol == s["ensemble"]["value"]["policy"] else ()))
         rows = []
         for k in INDICES:
             row = [k]
             for case in CASES:
                 for sig in SIGNALS:
-                    v = table_cell(idx[pol], case, sig, k, seeds)
+                    v = policy_cell(R, pol, case, sig, k, seeds)
                     cid = f"{tag}/{case}/{sig}/{k}"
-                    note = "" if np.isfinite(v) else (
-                        f"the run diverged (non-finite or |x|, |θ| > {UNBOUNDED:g}): the index is "
-                        "unbounded")
+                    if pol == s["ensemble"]["value"]["policy"]:
+                        note = ensemble_note(s, R["ensemble"][case], sig, k)
+                    else:
+                        note = "" if np.isfinite(v) else (
+                            f"the run diverged (non-finite or |x|, |θ| > {UNBOUNDED:g}): the "
+                            "index is unbounded")
                     out.value(cid, v, settings=st, note=note)
                     cells[cid] = v
                     row.append({"claim": cid})
@@ -476,10 +553,14 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
                   ", not printed)", ["Perf. Indices"] + [f"{CASE_LABELS[c]} {g}" for c in CASES
                                                          for g in ("x", "θ")], rows,
                   notes=f"{POLICIES[pol]}; thesis plant, θ(0) = 0.1 rad, 10 s, N = 100; 'With "
-                        f"dist.' = mean over the noise seeds {seeds}; unbounded runs = inf.")
+                        f"dist.' = mean over the noise seeds {seeds}; unbounded runs = inf."
+                        + (" The existing logic is rounding-sensitive: its cells are the median "
+                           "of the bounded runs of an ensemble (setting 'ensemble'; each cell's "
+                           "note gives how many runs diverge and the range); inf = every run "
+                           "diverged." if pol == s["ensemble"]["value"]["policy"] else ""))
         out.artifact(tab, "regenerated")
     # the percentages of the closing paragraph
-    st = _used(s, "modified", "existing")
+    st = _used(s, "modified", "existing", "ensemble")
     pct = {}
     for case in CASES:
         p = percentage(cells[f"T5.16/{case}/x/ISE"], cells[f"T5.17/{case}/x/ISE"])
@@ -506,6 +587,12 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
     for pol in POLICIES:
         stt = noise_stats(idx[pol], seeds)
         for sig in SIGNALS:
+            if pol == s["ensemble"]["value"]["policy"]:
+                st_ = ensemble_cell(R["ensemble"]["noise"], sig, "ISE")
+                rows.append([POLICIES[pol] + f" (ensemble: {st_['diverged']} of {st_['n']} "
+                             "runs diverge; median)", sig, {"value": st_["median"]},
+                             {"value": st_["min"]}, {"value": st_["max"]}])
+                continue
             if stt is None:
                 rows.append([POLICIES[pol], sig, "unbounded for some seed", "", ""])
                 continue
@@ -514,14 +601,14 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
                          {"value": v["max"]}])
     out.table("Table 5.16 noise", f"ISE with the Gaussian input disturbance over seeds {seeds}",
               ["policy", "signal", "mean", "min", "max"], rows)
-    out.section("5.5.3.2: what the regenerated tables say", _tables_html(idx, pct, seeds))
+    out.section("5.5.3.2: what the regenerated tables say", _tables_html(R, pct, seeds))
 
 
 def _fmt(v) -> str:
     return "unbounded" if not np.isfinite(v) else f"{v:.4g}"
 
 
-def _tables_html(idx, pct, seeds) -> str:
+def _tables_html(R, pct, seeds) -> str:
     lines = ["<p>ISE of x per case: the modified policy, the existing logic [2] as the thesis "
              "runs it (raw law, α = 1, no guard), the same law guarded like the modified policy, "
              "and the fixed sum of the two candidates (α = 0: the starting controller of every "
@@ -531,15 +618,20 @@ def _tables_html(idx, pct, seeds) -> str:
     for case in CASES:
         lines.append(f"<tr><td>{html.escape(CASE_LABELS[case])}</td>")
         for p in POLICIES:
-            lines.append(f"<td>{_fmt(table_cell(idx[p], case, 'x', 'ISE', seeds))}</td>")
+            lines.append(f"<td>{_fmt(policy_cell(R, p, case, 'x', 'ISE', seeds))}</td>")
         lines.append(f"<td>{_fmt(pct[case])}</td></tr>")
+    idx = R["idx"]
     div = [CASE_LABELS[c] for c in CASES
-           if not np.isfinite(table_cell(idx["existing"], c, "x", "ISE", seeds))]
+           if not np.isfinite(policy_cell(R, "existing", c, "x", "ISE", seeds))]
+    part = [f"{CASE_LABELS[c]} ({st['diverged']} of {st['n']})" for c in CASES
+            for st in [ensemble_cell(R["ensemble"][c], "x", "ISE")] if 0 < st["diverged"] < st["n"]]
     rel = [table_cell(idx["modified"], c, "x", "ISE", seeds)
            / table_cell(idx["sum"], c, "x", "ISE", seeds) - 1.0 for c in CASES]
     rel = [r for r in rel if np.isfinite(r)]
-    lines.append(f"</table><p>The existing logic with α = 1 diverges in: "
-                 f"{html.escape(', '.join(div) or 'no case')} (its percentage is then 0). "
+    lines.append(f"</table><p>The existing logic (α = 1) is a statistic over its ensemble "
+                 f"(the median of the bounded runs); every run diverges in: "
+                 f"{html.escape(', '.join(div) or 'no case')} (its percentage is then 0); some "
+                 f"runs diverge in: {html.escape(', '.join(part) or 'no case')}. "
                  "ISE of x of the modified policy relative to the fixed sum: "
                  f"{min(rel) * 100:+.1f} % to {max(rel) * 100:+.1f} % over the bounded cases "
                  "(negative: the modified policy is better than the sum of the candidates "
@@ -598,8 +690,9 @@ def _figures(out: StudyOutput, s: dict, R: dict) -> None:
             p["title"] = f"{p['title']}, {tag}"
         panels += ps
     out.figure("Figure 5.38", "Response of CIPS without and with disturbance", panels,
-               layout=[2, 4], note="Unbounded runs (the existing logic at α = 1 without "
-                                   "disturbance) are omitted; the table gives the seed statistics.")
+               layout=[2, 4], note="The traces are single runs (θ(0) as set); the existing "
+                                   "logic's fate is rounding-sensitive (Table 5.17 gives its "
+                                   "ensemble statistics); unbounded runs are omitted.")
     out.artifact("Figure 5.38", "regenerated")
     panels = []
     cases = [f"gain_{g}" for g in s["figure_5_39_gains"]["value"]] + ["delay_0.02"]

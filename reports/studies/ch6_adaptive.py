@@ -73,11 +73,11 @@ SETTINGS = {
     "load": setting(0.01, "printed: a sudden load disturbance of 0.01 p.u. MW, at t = 1 s "
                           "(ERRATA)"),
     "t_load": setting(1.0, "ERRATA: the load step at t = 1 s"),
-    "N": setting(100.0, "derivative filter of every candidate (not printed): the load reaches "
-                        "the controllers through the reference r = -Δf_d, which an ideal "
-                        "derivative of simulate_adaptive would not differentiate; with 1 ms "
-                        "samples N = 100 keeps each candidate's ISE within 6 % of its "
-                        "continuous ideal-derivative value"),
+    "N": setting(100.0, "derivative filter of every candidate (not printed; our reading: "
+                        "N = 100, the default filter coefficient of Simulink's PID Controller "
+                        "block); the load reaches the controllers through the reference "
+                        "r = -Δf_d, which simulate_adaptive takes linear between samples and "
+                        "differentiates like numeric.simulate (issue 10 item 5)"),
     "disturbance": setting("reference r = -Δf_d", "the load enters at the power-system input; "
                                                   "linearity: Δf = y_U + Δf_d"),
     "alpha_sensitivity": setting(100.0, "one larger learning rate shown beside alpha = 1 "
