@@ -567,11 +567,13 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
         pct[case] = p
         out.value(PERCENT_IDS[case], p, settings=st,
                   note="100 ISE_x(T5.16)/ISE_x(T5.17) of the regenerated tables"
-                       + ("; the existing logic's run is unbounded there" if p == 0.0 else ""))
+                       + ("; every run of the existing logic's ensemble diverges there" if p == 0.0
+                          else ""))
     fin = {c: p for c, p in pct.items() if np.isfinite(p) and p > 0}
     best = min(fin, key=fin.get) if fin else "none"
     out.value("P5.5.3/best-case", best, settings=st,
-              note="the case with the smallest regenerated ratio (existing run bounded)")
+              note="the case with the smallest regenerated ratio (the existing logic's "
+                   "ensemble median bounded)")
     # like-for-like percentages and the noise statistics (not printed)
     rows = []
     for case in CASES:
