@@ -39,6 +39,11 @@ from typing import Any
 import sympy
 
 from derive.errors import InputError
+from derive.polynomials import plant_coefficients
+
+__all__ = ["SIGNALS", "AdaptiveLaw", "CartPendulumLaw", "Verdict", "law", "law_general",
+           "on_trajectory", "plant_residual", "r", "sig", "thesis_law", "thesis_laws",
+           "time_derivative", "trajectory_substitution", "u_n", "w_n"]
 
 r = sympy.Symbol("r")
 u_n = sympy.Symbol("u_n")
@@ -229,17 +234,20 @@ def law(num: Sequence[Any] | str | Any, den: Sequence[Any] | str | None = None, 
         checks: Sequence[Callable] = ()) -> AdaptiveLaw:
     """Derive (4.8)-(4.14) for the plant ``num/den`` (coefficients highest power first, numbers
     or SymPy expressions, or the strings the command line takes: ``"1 2 1"``, ``"(s+1)^2"``,
-    parsed by :mod:`derive.parse`; or one :class:`derive.parse.Plant` as ``num`` and no ``den``;
-    ``deg num <= deg den``, ``den`` of degree >= 1).  python-control objects are converted by
+    parsed by :mod:`derive.parse`; ``deg num <= deg den``, ``den`` of degree >= 1), or for one
+    plant object as ``num`` and no ``den`` (:func:`derive.polynomials.plant_coefficients`): a
+    :class:`derive.parse.Plant`, a :class:`derive.plantfile.PlantExpressions` or a plant file
+    (:class:`numeric.plant.PlantFile`; the law in its named parameters, as ``pidkit plant
+    analyse`` derives it).  python-control objects are numeric: convert them with
     :func:`numeric.plant_input.as_num_den` first (``law(*as_num_den(tf))``).
 
     Raises :class:`InputError` for an improper plant, a constant denominator, a zero numerator,
     or ``b0 = 0`` (a zero at ``s = 0``: (4.13) is then ``0/0`` on every trajectory).
     """
     if den is None:
-        if not (hasattr(num, "num") and hasattr(num, "den")):
+        if isinstance(num, (str, bytes, list, tuple)):
             raise InputError("the plant needs a denominator (law(num, den) or law(plant))")
-        num, den = num.num, num.den
+        num, den = plant_coefficients(num)
     b = tuple(reversed(_strip(_coeffs(num, "numerator"))))
     a = tuple(reversed(_strip(_coeffs(den, "denominator"))))
     if not b:

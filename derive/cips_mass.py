@@ -45,6 +45,11 @@ import sympy as sp
 
 from derive.errors import InputError
 
+__all__ = ["GAINS_LQR", "GAINS_SBL", "GAIN_NAMES", "MODELS", "NOMINAL", "PARAM_NAMES",
+           "LoopPolynomial", "MassBound", "S1Condition", "exact", "loop_polynomial",
+           "mass_bound", "normalise_quadratic", "printed_quadratic_roots", "quadratic_terms",
+           "s1_condition"]
+
 Mc = sp.Symbol("M_c", real=True)
 s = sp.Symbol("s")
 

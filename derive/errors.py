@@ -6,6 +6,9 @@ Every function that takes user input (plants, polynomials, weights, rules) raise
 """
 
 
+__all__ = ["InputError", "NumericalError"]
+
+
 class InputError(ValueError):
     """Bad user input: unparsable, improper, out of range or inconsistent."""
 

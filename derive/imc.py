@@ -23,6 +23,10 @@ from functools import cache
 
 import sympy as sp
 
+__all__ = ["GAINS", "IMCDerivation", "classical_controller", "closed_loop",
+           "closed_loop_target", "derive", "factorisation", "imc_filter", "imc_q", "pid_form",
+           "pid_gains", "plant", "printed_discrepancy", "printed_gains"]
+
 s = sp.Symbol("s")
 a0, a1, b0, b1, b2 = sp.symbols("a0 a1 b0 b1 b2", real=True)
 lam = sp.Symbol("lambda", positive=True)

@@ -32,6 +32,9 @@ import sympy
 
 from derive.errors import InputError
 
+__all__ = ["LqgSymbolic", "lqg_symbolic", "position_matching", "riccati_residuals",
+           "velocity_matching"]
+
 s = sympy.Symbol("s")
 a0, a1, b, c = sympy.symbols("a0 a1 b c", real=True)
 q1, q2, r, w, v = sympy.symbols("q1 q2 r w v", positive=True)

@@ -18,10 +18,13 @@ from typing import Any
 
 import sympy
 
+from derive.errors import InputError
+
 __all__ = [
     "coeffs_low_first",
     "pi_loop_polynomial",
     "pid_loop_polynomial",
+    "plant_coefficients",
     "poly_from_coeffs",
     "poly_from_roots",
 ]
@@ -125,3 +128,44 @@ def poly_from_roots(roots: Iterable[Any], s: sympy.Symbol | None = None) -> symp
     for r in roots:
         expr *= s - _as_sympy(r)
     return sympy.Poly(sympy.expand(expr), s)
+
+
+def plant_coefficients(plant: Any, *, symbolic: Iterable[str] | None = None,
+                       what: str = "plant") -> tuple[list, list]:
+    """``(num, den)`` coefficients (highest power first; SymPy numbers or expressions) of ONE
+    plant object, for the symbolic functions that take a plant (:func:`derive.adaptive.law`,
+    :func:`derive.routh.routh_analysis`):
+
+    - a plant file (:class:`numeric.plant.PlantFile`: ``expressions`` and ``nominal_values()``):
+      its coefficients, polynomials in the declared parameters; the parameters named in
+      ``symbolic`` stay symbols and the others take their exact nominal values
+      (``symbolic=None``: every parameter stays a symbol);
+    - a :class:`derive.plantfile.PlantExpressions` (parameters as symbols), a
+      :class:`derive.parse.Plant` (exact numbers), or any object with ``num`` and ``den``
+      coefficient sequences.
+
+    A python-control system is numeric and ``derive`` does not import python-control: convert it
+    first, ``Plant(*as_num_den(G))`` (:func:`numeric.plant_input.as_num_den`; the floats' exact
+    values).  Anything else raises a one-line :class:`InputError`.
+    """
+    if type(plant).__module__.split(".")[0] == "control":
+        raise InputError(f"{what}: a python-control system is numeric; convert it first, "
+                         "e.g. derive.parse.Plant(*numeric.plant_input.as_num_den(G))")
+    pe = getattr(plant, "expressions", None)
+    if pe is not None and hasattr(plant, "nominal_values"):
+        keep = set(pe.names) if symbolic is None else set(symbolic)
+        unknown = keep - set(pe.names)
+        if unknown:
+            raise InputError(f"{what}: unknown parameter(s) {', '.join(sorted(unknown))} "
+                             f"(declared: {', '.join(pe.names) or 'none'})")
+        sub = {pe.symbol(k): v for k, v in plant.nominal_values().items() if k not in keep}
+        return ([sympy.expand(c.xreplace(sub)) for c in pe.num],
+                [sympy.expand(c.xreplace(sub)) for c in pe.den])
+    num, den = getattr(plant, "num", None), getattr(plant, "den", None)
+    if num is None or den is None or isinstance(plant, (str, bytes)):
+        raise InputError(f"{what}: expected a plant object (a plant file, a "
+                         f"derive.parse.Plant) or num and den, got {type(plant).__name__}")
+    try:
+        return list(num), list(den)
+    except TypeError:
+        raise InputError(f"{what}: its num and den must be coefficient sequences") from None

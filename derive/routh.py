@@ -32,7 +32,8 @@ none gives the exact parameter set of a one-parameter family.
   sign pattern is tested at a rational point of each open interval between consecutive roots.
   The first-column entries are ``r_{k+1} = Δ_k/Δ_{k-1}`` (Hurwitz determinants), which is why
   every root of a denominator is also a root of a numerator (see the function).
-* :func:`routh_analysis` — all of the above from one array computation (the CLI uses it).
+* :func:`routh_analysis` — all of the above from one array computation (the CLI uses it); these
+  three take the polynomial, its text, or a plant with ``pid=(Kp, Ki, Kd)`` (its PID loop).
 * :func:`parse_param_poly` — a safe parser for a polynomial in ``s`` with one parameter (the
   restricted parser :mod:`derive.parse` accepts one variable only).
 
@@ -942,6 +943,63 @@ def root_counts(poly: Any, s: sympy.Symbol | None = None, *,
 # one free parameter: Krishnamurthi's critical values and the exact Hurwitz set
 
 
+def _is_plant_object(poly: Any) -> bool:
+    """A plant (``num``/``den``, a plant file's ``expressions``, a python-control system), as
+    opposed to a polynomial (a coefficient list, a ``Poly``, an expression or text)."""
+    if isinstance(poly, (str, bytes, list, tuple, sympy.Basic, sympy.Poly)):
+        return False
+    return (type(poly).__module__.split(".")[0] == "control" or hasattr(poly, "expressions")
+            or (hasattr(poly, "num") and hasattr(poly, "den")))
+
+
+def _param_poly(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None, pid):
+    """The polynomial of the one-parameter functions: ``poly`` itself; text parsed by
+    :func:`parse_param_poly` (names ``s`` and ``param`` only); or, for a plant object, the PID
+    loop polynomial ``s den + num (Kd s^2 + Kp s + Ki)`` (3.19) with ``pid = (Kp, Ki, Kd)``
+    (numbers, SymPy expressions, or the parameter's name: a gain may be the parameter) and a
+    plant file's other parameters at their nominal values
+    (:func:`derive.polynomials.plant_coefficients`).  Returns ``(poly, param, s)``."""
+    if isinstance(param, str):
+        if not _IDENT_RE.match(param):
+            raise InputError(f"the parameter name must be a simple identifier, got {param!r}")
+        param = sympy.Symbol(param)
+    if not isinstance(param, sympy.Symbol):
+        raise InputError(f"the parameter must be a name or a SymPy Symbol, got {param!r}")
+    if _is_plant_object(poly):
+        from derive.polynomials import pid_loop_polynomial, plant_coefficients
+
+        if pid is None:
+            raise InputError("a plant needs pid=(Kp, Ki, Kd): the parameter's interval is that "
+                             "of the PID loop s den + num (Kd s^2 + Kp s + Ki)")
+        try:
+            gains = list(pid)
+        except TypeError:
+            raise InputError("pid must be (Kp, Ki, Kd)") from None
+        if len(gains) != 3:
+            raise InputError(f"pid must be (Kp, Ki, Kd), got {len(gains)} values")
+        name = str(param)
+        for k, g in enumerate(gains):
+            if isinstance(g, str):
+                if g != name:
+                    raise InputError(f"pid: {g!r} is not the parameter {name!r}; give the "
+                                     "gains as numbers or SymPy expressions")
+                gains[k] = param
+        gains = [_exact(g) for g in gains]
+        pe = getattr(poly, "expressions", None)
+        symbolic = [name] if pe is not None and name in pe.names else []
+        num, den = plant_coefficients(poly, symbolic=symbolic)
+        s = S if s is None else s
+        return pid_loop_polynomial(num, den, *gains, s=s), param, s
+    if pid is not None:
+        raise InputError("pid= is for a plant object; a polynomial already holds the gains")
+    if isinstance(poly, str):
+        var = "s" if s is None else str(s)
+        coeffs, s_sym, p_sym = parse_param_poly(poly, str(param), var)
+        sub = {p_sym: param} | ({} if s is None else {s_sym: s})
+        return [c.xreplace(sub) for c in coeffs], param, (s_sym if s is None else s)
+    return poly, param, s
+
+
 def _param_coeffs(poly: Any, param: sympy.Symbol, s: sympy.Symbol | None):
     """Coefficients cleared of denominators in ``param`` (polynomials in ``param``), ``s``, and
     the common denominator (the polynomial is undefined at its zeros)."""
@@ -1090,10 +1148,18 @@ class RouthAnalysis:
 
 
 def routh_analysis(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None = None,
-                   eps: sympy.Symbol = EPSILON) -> RouthAnalysis:
+                   eps: sympy.Symbol = EPSILON, *, pid=None) -> RouthAnalysis:
     """The Routh array, Krishnamurthi's critical values and the Hurwitz intervals of ``poly``
     (one free parameter ``param``) from ONE array computation; see :func:`critical_values`
-    and :func:`hurwitz_intervals`."""
+    and :func:`hurwitz_intervals`.
+
+    ``poly``: coefficients (highest power first), a ``Poly`` or expression in ``s``, the text
+    the command line takes (``"s^3 + 3*s^2 + 2*s + K"``, :func:`parse_param_poly`), or a plant
+    object with ``pid=(Kp, Ki, Kd)``: then the PID loop polynomial (3.19) of the plant, e.g.
+    ``routh_analysis(plant_file, "J", pid=(Kp, Ki, Kd))`` (the file's other parameters at
+    nominal, as ``pidkit plant analyse`` does) or ``routh_analysis(parse_plant("1",
+    "(s+1)*(s+2)"), "Ki", pid=(0, "Ki", 0))`` (a gain as the parameter: ``0 < Ki < 6``)."""
+    poly, param, s = _param_poly(poly, param, s, pid)
     coeffs, s, param, common = _param_coeffs(poly, param, s)
     if len(coeffs) < 2:
         raise InputError(f"the polynomial is constant in {s}: it has no s^1 row")
@@ -1110,14 +1176,16 @@ def routh_analysis(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None 
 
 
 def critical_values(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None = None,
-                    eps: sympy.Symbol = EPSILON) -> list[sympy.Expr]:
+                    eps: sympy.Symbol = EPSILON, *, pid=None) -> list[sympy.Expr]:
     """Krishnamurthi's critical parameter values: the sorted real roots of the numerator of the
     ``s^1``-row entry, the test function (thesis Corollary 1, (5.26)-(5.30)); exact (rationals,
     radicals, ``CRootOf``; ``float()`` gives the value).
 
     When the ``s^1`` entry contains ε (a zero pivot above it) the lowest-order coefficient in
-    ε is used; an identically zero ``s^1`` row (auxiliary rule there) gives ``[]``.
+    ε is used; an identically zero ``s^1`` row (auxiliary rule there) gives ``[]``.  ``poly``
+    and ``pid`` as in :func:`routh_analysis` (text, or a plant object with its PID).
     """
+    poly, param, s = _param_poly(poly, param, s, pid)
     coeffs, s, param, _common = _param_coeffs(poly, param, s)
     if len(coeffs) < 2:
         raise InputError(f"the polynomial is constant in {s}: it has no s^1 row")
@@ -1135,7 +1203,7 @@ def _critical(arr: RouthArray, param: sympy.Symbol, eps: sympy.Symbol) -> list[s
 
 
 def hurwitz_intervals(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None = None,
-                      eps: sympy.Symbol = EPSILON) -> list[tuple[Any, Any]]:
+                      eps: sympy.Symbol = EPSILON, *, pid=None) -> list[tuple[Any, Any]]:
     """The exact set of ``param`` values for which ``poly`` is Hurwitz, as sorted disjoint open
     intervals ``(lo, hi)`` (``None`` for -inf/+inf; ends are exact SymPy numbers: rationals,
     radicals or ``CRootOf``).
@@ -1157,8 +1225,10 @@ def hurwitz_intervals(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | No
 
     If the generic array needs a special rule (ε or an auxiliary polynomial) the polynomial is
     Hurwitz for no value: the Hurwitz set is open, and the special case holds for all but
-    finitely many values.
+    finitely many values.  ``poly`` and ``pid`` as in :func:`routh_analysis` (text, or a plant
+    object with its PID).
     """
+    poly, param, s = _param_poly(poly, param, s, pid)
     coeffs, s, param, common = _param_coeffs(poly, param, s)
     if len(coeffs) < 2:
         raise InputError(f"the polynomial is constant in {s}")

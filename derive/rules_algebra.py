@@ -27,6 +27,9 @@ import sympy as sp
 from derive.errors import InputError
 
 # --- plant symbols ---------------------------------------------------------------------------
+__all__ = ["FORMS", "PLANT_SYMBOLS", "Form", "build", "constant", "match_constants", "render",
+           "template"]
+
 K = sp.Symbol("K", real=True, nonzero=True)
 T = sp.Symbol("T", positive=True)
 L = sp.Symbol("L", positive=True)

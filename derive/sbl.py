@@ -29,6 +29,10 @@ from collections.abc import Sequence
 
 import sympy as sp
 
+__all__ = ["Kd", "Ki", "Kp", "boundary_functions", "characteristic", "check_boundary",
+           "closed_form", "coefficients", "delta_jw", "equations", "even_odd", "poly",
+           "printed_boundary", "printed_discrepancy", "s", "w"]
+
 s = sp.Symbol("s")
 w = sp.Symbol("omega", positive=True)
 Kp, Ki, Kd = sp.symbols("K_p K_i K_d", real=True)

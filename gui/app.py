@@ -43,7 +43,7 @@ def serve(port: int = DEFAULT_PORT, open_browser: bool = True) -> str:
     from derive.errors import InputError
 
     if isinstance(port, bool) or not isinstance(port, int) or not 1 <= port <= 65535:
-        raise InputError(f"--port must be an integer 1..65535, got {port!r}")
+        raise InputError(f"port must be an integer 1..65535, got {port!r}")
     try:
         server = make_server(port)
     except OSError as exc:

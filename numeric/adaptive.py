@@ -148,6 +148,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from derive.errors import InputError
+from numeric.plant_input import as_num_den, is_plant
 from numeric.simulate import (
     PID,
     PIDBlock,
@@ -309,10 +310,9 @@ class _Case:
 
 
 def _plant_ss(plant):
-    num = coefficients(plant[0], "plant numerator")
-    den = coefficients(plant[1], "plant denominator")
-    if not np.any(den):
-        raise InputError("plant denominator is zero")
+    """State space of one SISO plant: any form :func:`numeric.plant_input.as_num_den` takes
+    (``(num, den)``, strings, a python-control system, a plant file object)."""
+    num, den = as_num_den(plant)
     A, Bm, C, D = plant_realisation(num, den)
     if D != 0.0 or A.shape[0] == 0:
         raise InputError("the plant must be strictly proper (numerator degree < denominator)")
@@ -747,7 +747,7 @@ def simulate_adaptive(plants, candidates, t, *, alpha=1.0, w0=1.0, eps: float = 
     _check_policy(policy, eps, clip, median_window, flat_eps, damping)
     narr, nrec = _noise(noise, t, nt)
     input_disturbance = _add_noise(input_disturbance, narr, t, nt)
-    if _is_pair(plants):
+    if _is_pair(plants) or is_plant(plants):
         plants = [plants]
     plants = list(plants)
     if candidates and _is_ctrl(candidates[0]):
@@ -771,8 +771,9 @@ def simulate_adaptive(plants, candidates, t, *, alpha=1.0, w0=1.0, eps: float = 
     ctrls = [[_ctrl(c) for c in cl] for cl in cand_lists]
     ss = []
     for p in plants:
-        if not _is_pair(p):
-            raise InputError("a plant must be a (num, den) pair of coefficient lists")
+        if not (_is_pair(p) or is_plant(p)):
+            raise InputError("a plant must be a (num, den) pair of coefficient lists, a SISO "
+                             "python-control system or a plant file object")
         ss.append(_plant_ss(p))
     g = _per_case(input_gain, B, "input_gain")
     dl = _delays(input_delay, B)

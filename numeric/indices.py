@@ -22,6 +22,7 @@ import scipy.linalg
 import scipy.signal
 
 from derive.errors import InputError
+from numeric.plant_input import as_num_den
 
 __all__ = ["performance_indices", "ise_lyapunov", "step_error_indices", "INDEX_NAMES"]
 
@@ -97,20 +98,17 @@ def ise_lyapunov(A, B, C, D=None, x0=None, itse: bool = False):
     return ise, float(x0 @ P1 @ x0)
 
 
-def step_error_indices(num, den) -> dict:
+def step_error_indices(num, den=None) -> dict:
     """Exact ISE and ITSE of ``e = r - y`` after a unit reference step, loop ``L = num/den``.
 
     ``E(s) = 1/(s (1 + L)) = den / (s (den + num))``; for a type-1 (or higher) loop ``den`` has a
     root at 0 which cancels, leaving a strictly proper ``E``; ``e(t)`` is its impulse response and
     :func:`ise_lyapunov` gives the integrals.  A loop without an integrator has a nonzero
-    steady-state error and infinite ISE (InputError).
+    steady-state error and infinite ISE (InputError).  The loop is anything
+    :func:`numeric.plant_input.as_num_den` takes (``den=None``: one object, e.g.
+    ``QrawcpResult.loop_tf()``).
     """
-    num = np.trim_zeros(np.asarray(num, dtype=float), "f")
-    den = np.trim_zeros(np.asarray(den, dtype=float), "f")
-    if den.size == 0 or num.size == 0:
-        raise InputError("loop numerator and denominator must be nonzero")
-    if num.size > den.size:
-        raise InputError("improper loop")
+    num, den = as_num_den(num, den, static=True, what="loop")
     if den[-1] != 0:
         raise InputError("the loop has no integrator: the step error does not vanish (ISE = inf)")
     den_red = den[:-1]  # den = s * den_red

@@ -377,7 +377,13 @@ class IntervalPlant:
     """An interval plant ``n(s)/d(s)``: coefficient bounds, constant term first.
 
     The CIPS cart plant ``b1/s^2`` is ``IntervalPlant([x1], [y1], [0, 0, 1], [0, 0, 1])``, the
-    angle plant ``b2/(s^2 - a3)`` is ``IntervalPlant([x2], [y2], [-y3, 0, 1], [-x3, 0, 1])``."""
+    angle plant ``b2/(s^2 - a3)`` is ``IntervalPlant([x2], [y2], [-y3, 0, 1], [-x3, 0, 1])``.
+
+    :meth:`coerce` (what :func:`loop_intervals` and :func:`combined_polynomials` call) also
+    takes a plant file (:meth:`from_plant_file`: the exact coefficient ranges over its box) and
+    a point plant, anything :func:`numeric.plant_input.as_num_den` takes (``(num, den)``
+    highest power first, a python-control system, a plant object): every interval of zero
+    width (:meth:`point`)."""
 
     num_lower: tuple[float, ...]
     num_upper: tuple[float, ...]
@@ -385,9 +391,41 @@ class IntervalPlant:
     den_upper: tuple[float, ...]
 
     @classmethod
+    def point(cls, plant: Any, den: Any = None, what: str = "plant") -> IntervalPlant:
+        """The plant ``num/den`` (any form :func:`numeric.plant_input.as_num_den` takes, not
+        normalised) as an interval plant of zero-width intervals."""
+        from numeric.plant_input import as_num_den
+
+        n, d = as_num_den(plant, den, what=what)
+        return cls.coerce((n[::-1], n[::-1], d[::-1], d[::-1]), what)
+
+    @classmethod
+    def from_plant_file(cls, pf: Any, what: str = "plant") -> IntervalPlant:
+        """The coefficient intervals of a plant file's ``num`` and ``den`` over its parameter
+        box (:class:`numeric.plant.PlantFile`; fixed parameters at nominal): each coefficient's
+        exact range (:func:`derive.worst_case.box_extremes`, as ``pidkit plant analyse``
+        computes them), rounded outward to floats.  The coefficients are bounded one by one:
+        an interval plant ignores that they share the parameters (module docstring)."""
+        from numeric.plant_analysis import _coefficient_box
+
+        pe = pf.expressions
+        nb = _coefficient_box(list(reversed(pe.num)), pf)
+        db = _coefficient_box(list(reversed(pe.den)), pf)
+        return cls.coerce((nb["lower"], nb["upper"], db["lower"], db["upper"]), what)
+
+    @classmethod
     def coerce(cls, p: Any, what: str) -> IntervalPlant:
+        """``p`` as an :class:`IntervalPlant`: one already, a mapping with the four keys, a
+        ``(num_lower, num_upper, den_lower, den_upper)`` tuple (constant term first), a plant
+        file (:meth:`from_plant_file`) or a point plant (:meth:`point`)."""
+        from numeric.plant_input import is_plant
+
         if isinstance(p, IntervalPlant):
             parts = (p.num_lower, p.num_upper, p.den_lower, p.den_upper)
+        elif hasattr(p, "expressions") and hasattr(p, "symbol_box"):
+            return cls.from_plant_file(p, what)
+        elif is_plant(p) or (isinstance(p, (tuple, list)) and len(p) == 2):
+            return cls.point(p, what=what)
         elif isinstance(p, Mapping):
             try:
                 parts = tuple(p[k] for k in ("num_lower", "num_upper", "den_lower", "den_upper"))

@@ -219,14 +219,47 @@ def compensator_tf(Ac, Bc, Cc) -> tuple[list, list]:
     return num, den.tolist()
 
 
-def lqg(A, B, C, Q, R, W, V, G=None) -> LqgResult:
+def _plant_matrices(plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, B, C)`` of a plant given as one object: a continuous-time ``StateSpace`` (any
+    object with ``A``, ``B``, ``C``; ``D`` must be zero, the measurement ``y = C x + v``), or
+    anything :func:`numeric.plant_input.as_num_den` takes (its :func:`canonical_realisation`)."""
+    from numeric.lqr import _state_space
+
+    if _state_space(plant) and hasattr(plant, "C"):
+        if getattr(plant, "dt", 0) not in (0, None):
+            raise InputError(f"lqg: the system must be continuous-time (it has dt = {plant.dt})")
+        D = np.asarray(getattr(plant, "D", 0.0), dtype=float)
+        if np.any(D != 0):
+            raise InputError("lqg: the plant must be strictly proper (D = 0: y = C x + v)")
+        return plant.A, plant.B, plant.C
+    return canonical_realisation(plant)
+
+
+def lqg(A, B=None, C=None, Q=None, R=None, W=None, V=None, G=None) -> LqgResult:
     """LQG design (3.114)-(3.128): LQR gain ``K`` with weights (Q, R) and Kalman gain ``L``
     with noise intensities (W, V); ``G`` (default ``B``: process noise enters with the input).
+
+    ``lqg(A, B, C, Q, R, W, V)`` or ``lqg(plant, Q, R, W, V)`` with one plant object in place
+    of ``A, B, C``: a python-control ``StateSpace`` (its ``A, B, C``; ``D = 0``), or a
+    ``TransferFunction`` or plant object with ``as_floats()`` (a plant file), realised by
+    :func:`canonical_realisation` (all-pole plants; Q then weights the states of the canonical
+    form (3.12), as in :func:`numeric.qrawcp.design`).  A ``(num, den)`` pair: pass
+    ``*canonical_realisation(num, den)``.
 
     Raises :class:`InputError` for wrong shapes, Q not PSD, R or V not positive definite,
     W not PSD, (A, B) not stabilisable, (A, C) not detectable, or no stabilising Riccati
     solution.
     """
+    from numeric.lqr import _state_space
+    from numeric.plant_input import is_plant
+
+    if is_plant(A) or _state_space(A):
+        if V is not None or G is not None:
+            raise InputError("lqg(plant, Q, R, W, V): with a plant object give Q, R, W, V "
+                             "and optionally G")
+        (A, B, C), Q, R, W, V, G = _plant_matrices(A), B, C, Q, R, W
+    if any(x is None for x in (B, C, Q, R, W, V)):
+        raise InputError("lqg needs A, B, C, Q, R, W, V (or a plant object and Q, R, W, V)")
     A = _finite_matrix(A, "A")
     n = A.shape[0]
     if A.shape != (n, n):
@@ -259,22 +292,18 @@ def lqg(A, B, C, Q, R, W, V, G=None) -> LqgResult:
     )
 
 
-def canonical_realisation(num, den) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def canonical_realisation(num, den=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Controllable canonical realisation of ``b0/den`` (3.12): ``A`` companion (last row
     ``-a0 .. -a_{n-1}`` of the monic den), ``B = e_n``, ``C = [b0/d_n, 0, ..., 0]``.
 
-    ``num`` must be a nonzero constant (an all-pole plant): a numerator with zeros needs
-    ``C = [b0, b1, ...]`` and is not supported here (InputError says so).
+    The plant is anything :func:`numeric.plant_input.as_num_den` takes (``den=None``: one
+    plant object).  ``num`` must be a nonzero constant (an all-pole plant): a numerator with
+    zeros needs ``C = [b0, b1, ...]`` and is not supported here (InputError says so).
     """
     from numeric.lqr import canonical_form
-    from numeric.validate import coefficients
+    from numeric.plant_input import as_num_den
 
-    nm = coefficients(num, "num", zero="reject")
-    dn = coefficients(den, "den", zero="reject")
-    if dn.size < 2:
-        raise InputError("the denominator must have degree >= 1")
-    if nm.size > dn.size:
-        raise InputError("improper plant: deg num > deg den")
+    nm, dn = as_num_den(num, den)
     if nm.size > 1:
         raise InputError(
             "only all-pole plants b0/den are supported (the realisation's output row is "

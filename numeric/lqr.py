@@ -7,7 +7,11 @@
   with :func:`scipy.linalg.solve_continuous_are` and returns the optimal gain (3.10)/(3.14)
   ``K = R^-1 B^T P`` and the closed-loop poles ``eig(A - BK)`` (3.15); ``lqr(sys, Q, R)`` takes
   a python-control ``StateSpace`` (its ``A``, ``B``) in place of ``A, B``, as ``control.lqr``
-  does.
+  does, and ``lqr(plant, Q, R)`` a transfer function or plant object (a ``TransferFunction``, a
+  plant file: anything :func:`numeric.plant_input.as_num_den` takes alone), on the canonical form
+  (3.12) of its denominator with ``B = e_n`` (:func:`canonical_form`: the realisation of the
+  thesis and of :func:`numeric.qrawcp.design`, so Q weights the same states as the design's
+  ``q``).
   The input checks (Q symmetric positive semi-definite, R symmetric positive definite,
   (A, B) stabilisable by the PBH rank test) are ours: scipy either raises an opaque error or
   silently returns a non-stabilising P for such input, and bad input must give a one-line
@@ -130,7 +134,10 @@ def lqr(A, B, Q=None, R=None) -> LqrResult:
     """Continuous-time LQR, (3.4)-(3.10): ``K = R^-1 B^T P`` with P from the ARE (3.9).
 
     ``lqr(A, B, Q, R)`` or ``lqr(sys, Q, R)`` with a python-control ``StateSpace`` (any object
-    with ``A`` and ``B`` attributes) in place of ``A, B``.  Raises :class:`InputError` for wrong
+    with ``A`` and ``B`` attributes) in place of ``A, B``, or ``lqr(plant, Q, R)`` with a
+    transfer function or plant object: ``A, B = canonical_form(plant)`` (3.12), ``B = e_n`` (a
+    transfer function has no state of its own; this is the thesis's choice, the one
+    :func:`numeric.qrawcp.design` uses).  Raises :class:`InputError` for wrong
     shapes, Q not symmetric positive semi-definite, R not symmetric positive definite, (A, B) not
     stabilisable, or a Riccati equation without a stabilising solution (typically (Q, A) has an
     undetectable mode on the imaginary axis).
@@ -142,8 +149,9 @@ def lqr(A, B, Q=None, R=None) -> LqrResult:
             raise InputError(f"lqr: the system must be continuous-time (it has dt = {A.dt})")
         A, B, Q, R = A.A, A.B, B, Q
     elif is_plant(A):
-        raise InputError("lqr needs a state-space realisation (A, B) or a StateSpace; for a "
-                         "transfer function use canonical_form(den) or control.ss(tf)")
+        if R is not None:
+            raise InputError("lqr(plant, Q, R): with a plant object give only Q and R")
+        (A, B), Q, R = canonical_form(A), B, Q
     if Q is None or R is None:
         raise InputError("lqr needs the weights Q and R: lqr(A, B, Q, R) or lqr(sys, Q, R)")
     A = _finite_matrix(A, "A")

@@ -28,28 +28,28 @@ import numpy as np
 import scipy.optimize
 
 from derive.errors import InputError
+from numeric.plant_input import as_num_den
+from numeric.validate import finite
 
 __all__ = ["loop_robustness", "pid_loop", "sensitivity_peak"]
 
 
-def _poly(name: str, c) -> np.ndarray:
-    try:
-        a = np.atleast_1d(np.asarray(c, dtype=float))
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a list of numbers") from None
-    if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)):
-        raise InputError(f"{name} must be a non-empty list of finite numbers")
-    a = np.trim_zeros(a, "f")
-    if a.size == 0:
-        raise InputError(f"{name} is zero")
-    return a
+def _loop(num, den) -> tuple[np.ndarray, np.ndarray]:
+    """The loop ``L = num/den`` (or one loop object: ``den=None``) as float arrays."""
+    return as_num_den(num, den, static=True, what="loop")
 
 
-def pid_loop(num, den, Kp: float, Ki: float = 0.0, Kd: float = 0.0, N: float | None = None):
+def pid_loop(num, den=None, Kp: float | None = None, Ki: float = 0.0, Kd: float = 0.0,
+             N: float | None = None):
     """Loop ``L = G C`` of a plant ``num/den`` and a PID as ``(L_num, L_den)`` (3.105):
-    ``C = (Kd s^2 + Kp s + Ki)/s`` (ideal) or ``Kp + Ki/s + Kd N s/(s+N)`` (filtered)."""
-    num = _poly("plant numerator", num)
-    den = _poly("plant denominator", den)
+    ``C = (Kd s^2 + Kp s + Ki)/s`` (ideal) or ``Kp + Ki/s + Kd N s/(s+N)`` (filtered).
+    The plant is anything :func:`numeric.plant_input.as_num_den` takes (``den=None``: ``num``
+    is a plant object and the gains follow by keyword, ``pid_loop(G, Kp=1.0, Ki=0.5)``)."""
+    num, den = as_num_den(num, den, static=True)
+    if Kp is None:
+        raise InputError("pid_loop needs Kp (after a plant object, by keyword: "
+                         "pid_loop(plant, Kp=..., Ki=..., Kd=...))")
+    Kp, Ki, Kd = (finite(g, name) for g, name in ((Kp, "Kp"), (Ki, "Ki"), (Kd, "Kd")))
     if N is None:
         c_n, c_d = np.array([Kd, Kp, Ki], float), np.array([1.0, 0.0])
     else:
@@ -77,10 +77,10 @@ def _S_abs(num, den, w):
     return np.abs(dv / (dv + np.polyval(num, s)))
 
 
-def sensitivity_peak(num, den, extra=()) -> tuple[float, float]:
-    """``(||S||_inf, w_peak)`` of ``S = den/(den + num)`` (w_peak = 0 or inf for the limits)."""
-    num = _poly("loop numerator", num)
-    den = _poly("loop denominator", den)
+def sensitivity_peak(num, den=None, extra=()) -> tuple[float, float]:
+    """``(||S||_inf, w_peak)`` of ``S = den/(den + num)`` (w_peak = 0 or inf for the limits);
+    ``den=None``: ``num`` is the loop as one object (e.g. ``QrawcpResult.loop_tf()``)."""
+    num, den = _loop(num, den)
     w = _freq_grid(num, den, extra)
     with np.errstate(all="ignore"):
         sv = _S_abs(num, den, w)
@@ -111,14 +111,15 @@ def sensitivity_peak(num, den, extra=()) -> tuple[float, float]:
     return best, wbest
 
 
-def loop_robustness(num, den) -> dict:
-    """GM (dB), wpc, PM (deg), wgc, ||S||_inf and DM (3.106) of the loop ``L = num/den``."""
+def loop_robustness(num, den=None) -> dict:
+    """GM (dB), wpc, PM (deg), wgc, ||S||_inf and DM (3.106) of the loop ``L = num/den``.
+
+    The loop is anything :func:`numeric.plant_input.as_num_den` takes (static gains allowed):
+    ``(num, den)`` lists, or one object with ``den=None``, e.g. ``loop_robustness(
+    design(G).loop_tf())`` or ``loop_robustness(*pid_loop(G, Kp=1.0, Ki=0.5))``."""
     import control
 
-    num = _poly("loop numerator", num)
-    den = _poly("loop denominator", den)
-    if num.size > den.size:
-        raise InputError("the loop transfer function is improper")
+    num, den = _loop(num, den)
     L = control.tf(num, den)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -13,8 +13,10 @@
 It returns ``(num, den)`` as 1-D float arrays, highest power first, leading zeros stripped, not
 normalised (``monic=True`` divides both by the leading denominator coefficient), and raises
 :class:`~derive.errors.InputError` with one line for anything else: a non-finite coefficient, a
-zero numerator ("zero gain"), a constant denominator (order 0), an improper plant, a MIMO or
-discrete-time system.
+zero numerator ("zero gain"), a constant denominator (order 0; accepted with ``static=True``, a
+static gain, for the simulator and the loop measures), an improper plant, a MIMO or
+discrete-time system, a plant object together with a ``den``.  Every numeric function that takes
+a plant converts it here (docs/architecture.md, "Plants: one conversion").
 
 State space ``(A, B, C, D)``: ``den = det(sI - A)`` and ``num = det(sI - A + BC) - det(sI - A) +
 D den`` (the SISO identity behind :func:`scipy.signal.ss2tf`), each characteristic polynomial
@@ -78,13 +80,16 @@ def _siso_ct(sys_, what: str) -> None:
         raise InputError(f"{what} must be continuous-time (this system has dt = {dt})")
 
 
-def _from_state_space(A, B, C, D, what: str) -> tuple[np.ndarray, np.ndarray]:
+def _from_state_space(A, B, C, D, what: str, static: bool = False
+                      ) -> tuple[np.ndarray, np.ndarray]:
     try:
         A, B, C, D = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (A, B, C, D))
     except (TypeError, ValueError):
         raise InputError(f"{what}: the state-space matrices must be numeric") from None
-    n = A.shape[0]
+    n = A.shape[0] if A.size else 0
     if n == 0:
+        if static and D.shape == (1, 1):
+            return D[0].copy(), np.ones(1)
         raise InputError(f"{what} has no states (order 0): a plant needs at least one pole")
     if A.shape != (n, n) or B.shape != (n, 1) or C.shape != (1, n) or D.shape != (1, 1):
         raise InputError(f"{what} must be a SISO state space (A n x n, B n x 1, C 1 x n, D 1 x 1)")
@@ -113,19 +118,19 @@ def _coefficient_list(x, what: str) -> np.ndarray:
     return coefficients(x, what)
 
 
-def _pair(plant, what: str, depth: int = 0):
+def _pair(plant, what: str, depth: int = 0, static: bool = False):
     """``plant`` (no separate den) -> (num, den) raw objects."""
     if depth > 3:
         raise InputError(f"{what}: {_FORMS}")
     types = _control_types()
     if types and isinstance(plant, types[1]):  # StateSpace
         _siso_ct(plant, what)
-        return _from_state_space(plant.A, plant.B, plant.C, plant.D, what)
+        return _from_state_space(plant.A, plant.B, plant.C, plant.D, what, static)
     if types and isinstance(plant, types[0]):  # TransferFunction
         _siso_ct(plant, what)
         return np.asarray(plant.num[0][0], dtype=float), np.asarray(plant.den[0][0], dtype=float)
     if hasattr(plant, "as_floats"):
-        return _pair(tuple(plant.as_floats()), what, depth + 1)
+        return _pair(tuple(plant.as_floats()), what, depth + 1, static)
     if isinstance(plant, (tuple, list)) and len(plant) == 2 and not all(
             isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in plant):
         return plant[0], plant[1]
@@ -136,31 +141,34 @@ def _pair(plant, what: str, depth: int = 0):
         _siso_ct(plant, what)
         return plant.num, plant.den
     if hasattr(plant, "to_tf"):
-        return _pair(plant.to_tf(), what, depth + 1)
+        return _pair(plant.to_tf(), what, depth + 1, static)
     raise InputError(f"{what}: {_FORMS} (got {type(plant).__name__})")
 
 
-def as_num_den(plant, den=None, *, monic: bool = False,
+def as_num_den(plant, den=None, *, monic: bool = False, static: bool = False,
                what: str = "plant") -> tuple[np.ndarray, np.ndarray]:
     """``(num, den)`` float arrays of a proper SISO plant (see the module docstring for the forms
     accepted).  ``den`` given: ``plant`` is the numerator.  ``monic``: divide both by the leading
-    denominator coefficient.  ``what`` names the input in error messages."""
+    denominator coefficient.  ``static``: accept a constant denominator (a static gain, order 0:
+    the simulator and the loop measures take one).  ``what`` names the input in error
+    messages."""
     if den is None:
-        num_raw, den_raw = _pair(plant, what)
+        num_raw, den_raw = _pair(plant, what, static=static)
     else:
         if is_plant(plant):
-            raise InputError(f"{what}: give either a plant object or num and den, not both")
+            raise InputError(f"{what}: give either a plant object or num and den, not both "
+                             "(after a plant object, pass the other arguments by keyword)")
         num_raw, den_raw = plant, den
     num = _coefficient_list(num_raw, "numerator")
     d = _coefficient_list(den_raw, "denominator")
     if not np.any(d):
-        raise InputError("the denominator is zero")
+        raise InputError("the denominator is zero (the zero polynomial)")
     if not np.any(num):
-        raise InputError("zero gain: the numerator is zero")
-    if d.size == 1:
+        raise InputError("zero gain: the numerator is zero (the zero polynomial)")
+    if d.size == 1 and not static:
         raise InputError("the denominator is a constant (order 0): a plant needs at least one pole")
     if num.size > d.size:
-        raise InputError(f"improper plant: numerator degree {num.size - 1} > denominator "
+        raise InputError(f"improper {what}: numerator degree {num.size - 1} > denominator "
                          f"degree {d.size - 1}")
     if monic:
         lead = d[0]

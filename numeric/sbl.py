@@ -41,7 +41,14 @@
   is read off the cells (numpy root count at each cell's test point, made consistent with the
   exact verdict), points on a boundary counted directly.
 
-Plants are ``(num, den)`` coefficient sequences (highest power first), any proper plant.
+Plants: every function that takes one takes any form :func:`numeric.plant_input.as_num_den`
+accepts, all converted there (one conversion): ``num, den`` coefficient lists (highest power
+first) or strings for the safe parser (``"1 12 20.02 0"``, ``"(s+1)^4"``), a SISO continuous-time
+python-control ``TransferFunction`` or ``StateSpace``, or a plant object with ``as_floats()``
+(:class:`derive.parse.Plant`, a plant file :class:`numeric.plant.PlantFile`: its nominal plant);
+any proper plant, a static gain included.  With a plant object, ``den`` is left out and the
+remaining arguments are passed by keyword (``is_stabilising(G, kp=1.0, ki=0.5)``); the
+positional ``(num, den, ...)`` calls are unchanged.
 """
 
 from __future__ import annotations
@@ -54,7 +61,16 @@ import numpy as np
 
 from derive.errors import InputError, NumericalError
 from derive.routh import hurwitz_rational
+from numeric.plant_input import as_num_den, is_plant
 from numeric.validate import coefficients, finite
+
+__all__ = [
+    "DEFAULT_RESOLUTION", "DEFAULT_SAMPLES", "MAX_PLANTS", "ROUNDING_SAFETY", "SNAP",
+    "WMAX_LIMITS", "AffineLoop", "CommonSBLRegion", "SBLRegion", "batch_roots", "boundary",
+    "characteristic", "closed_loop_point", "closing_frequency", "common_stable_region",
+    "decimate", "frequency_grid", "is_stabilising", "nan_to_none", "plant_arrays", "rhp_count",
+    "spectral_abscissa", "stable_region", "validate_wmax",
+]
 
 DEFAULT_RESOLUTION = 241
 DEFAULT_SAMPLES = 2001
@@ -76,17 +92,19 @@ _NO_FLOAT = (
 
 
 # --- input ---------------------------------------------------------------------------------
-def plant_arrays(num, den) -> tuple[np.ndarray, np.ndarray]:
-    """Validated ``(num, den)`` float arrays; accepts a ``Plant`` (``as_floats()``)."""
-    if den is None and hasattr(num, "as_floats"):
-        num, den = num.as_floats()
-    n = coefficients(num, "num", zero="reject")
-    d = coefficients(den, "den", zero="reject")
-    if n.size > d.size:
-        raise InputError(
-            f"improper plant: numerator degree {n.size - 1} > denominator degree {d.size - 1}"
-        )
-    return n, d
+def plant_arrays(num, den=None) -> tuple[np.ndarray, np.ndarray]:
+    """Validated ``(num, den)`` float arrays (highest power first, not normalised) of any plant
+    description :func:`numeric.plant_input.as_num_den` takes (``den=None``: ``num`` is a plant
+    object or a ``(num, den)`` pair); a static gain (constant ``den``) is accepted."""
+    return as_num_den(num, den, static=True)
+
+
+def _need_gains(kp, ki, func: str) -> None:
+    """One line when a gain is missing (the gains follow ``den``, so after a plant object they
+    are passed by keyword)."""
+    if kp is None or ki is None:
+        raise InputError(f"{func} needs the gains kp and ki (after a plant object, by keyword: "
+                         f"{func}(plant, kp=..., ki=...))")
 
 
 def validate_wmax(wmax, what: str = "wmax") -> float:
@@ -134,7 +152,7 @@ def _even_odd_in_v(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return (even[::-1] if even.size else np.zeros(1)), (odd[::-1] if odd.size else np.zeros(1))
 
 
-def boundary(num, den, kd: float = 0.0, w=None) -> tuple[np.ndarray, np.ndarray]:
+def boundary(num, den=None, kd: float = 0.0, w=None) -> tuple[np.ndarray, np.ndarray]:
     """``Kp(w), Ki(w)`` on the stability boundary for a fixed ``Kd`` (arrays like ``w``).
 
     ``w`` defaults to :func:`frequency_grid` up to the closing frequency.  Where
@@ -157,7 +175,7 @@ def boundary(num, den, kd: float = 0.0, w=None) -> tuple[np.ndarray, np.ndarray]
     return kp, ki
 
 
-def closing_frequency(num, den, kd: float = 0.0) -> float | None:
+def closing_frequency(num, den=None, kd: float = 0.0) -> float | None:
     """The largest ``w > 0`` where the boundary returns to ``Ki = 0`` (None if it never does).
 
     Positive real roots in ``v = w^2`` of ``(Do Ne - De No)(-v) + Kd (Ne^2 + v No^2)(-v)``.
@@ -179,7 +197,7 @@ def closing_frequency(num, den, kd: float = 0.0) -> float | None:
     return math.sqrt(max(pos)) if pos else None
 
 
-def frequency_grid(num, den, kd: float = 0.0, wmax: float | None = None,
+def frequency_grid(num, den=None, kd: float = 0.0, wmax: float | None = None,
                    samples: int = DEFAULT_SAMPLES) -> np.ndarray:
     """``[0, wmax]``, linear plus logarithmic points (the curve moves fast at low w for slow
     plants); ``wmax`` defaults to the closing frequency (or ``w_show``, twice the largest plant
@@ -197,10 +215,11 @@ def _w_grid(wmax: float, samples: int) -> np.ndarray:
 
 
 # --- closed-loop roots ---------------------------------------------------------------------
-def characteristic(num, den, kp, ki, kd: float = 0.0) -> np.ndarray:
+def characteristic(num, den=None, kp=None, ki=None, kd: float = 0.0) -> np.ndarray:
     """Coefficients (highest first, last axis) of ``s D + (Kd s^2 + Kp s + Ki) N`` for arrays
     ``kp``, ``ki`` (broadcast); shape ``kp.shape + (degree + 1,)``."""
     n, d = plant_arrays(num, den)
+    _need_gains(kp, ki, "characteristic")
     rows = _plant_rows(n, d, finite(kd, "kd"))
     kp, ki = np.broadcast_arrays(np.asarray(kp, dtype=float), np.asarray(ki, dtype=float))
     return rows[0] + kp[..., None] * rows[1] + ki[..., None] * rows[2]
@@ -280,16 +299,20 @@ def batch_roots(coeffs: np.ndarray) -> np.ndarray:
     return r.reshape(shape + (deg,))
 
 
-def rhp_count(num, den, kp, ki, kd: float = 0.0) -> np.ndarray:
+def rhp_count(num, den=None, kp=None, ki=None, kd: float = 0.0) -> np.ndarray:
     """Number of closed-loop roots with ``Re >= 0`` at each ``(kp, ki)`` (numpy eigenvalues, a
     degenerate leading coefficient counts as one unstable root)."""
+    num, den = plant_arrays(num, den)
+    _need_gains(kp, ki, "rhp_count")
     r = batch_roots(characteristic(num, den, kp, ki, kd))
     unstable = np.where(np.isnan(r.real), True, r.real >= 0)
     return unstable.sum(axis=-1)
 
 
-def spectral_abscissa(num, den, kp, ki, kd: float = 0.0) -> np.ndarray:
+def spectral_abscissa(num, den=None, kp=None, ki=None, kd: float = 0.0) -> np.ndarray:
     """Largest real part of the closed-loop roots (``+inf`` for a degenerate polynomial)."""
+    num, den = plant_arrays(num, den)
+    _need_gains(kp, ki, "spectral_abscissa")
     r = batch_roots(characteristic(num, den, kp, ki, kd))
     re = np.where(np.isnan(r.real), np.inf, r.real)
     return re.max(axis=-1)
@@ -386,11 +409,13 @@ def _exact_contains(loop_rows: list, kp, ki) -> np.ndarray:
     return out
 
 
-def closed_loop_point(num, den, kp: float, ki: float, kd: float = 0.0) -> dict:
+def closed_loop_point(num, den=None, kp: float | None = None, ki: float | None = None,
+                      kd: float = 0.0) -> dict:
     """One PID at ``(kp, ki)``: ``{"stable": exact verdict, "rhp": roots with Re >= 0
     (consistent with the verdict, :func:`_count_at`), "roots": numpy roots}``."""
-    kp, ki = finite(kp, "kp"), finite(ki, "ki")
     n, d = plant_arrays(num, den)
+    _need_gains(kp, ki, "closed_loop_point")
+    kp, ki = finite(kp, "kp"), finite(ki, "ki")
     kd = finite(kd, "kd")
     fr = _exact_plant_rows(n, d, kd)
     rows, exact = np.array(fr, dtype=float), _Exact(fr)
@@ -400,11 +425,13 @@ def closed_loop_point(num, den, kp: float, ki: float, kd: float = 0.0) -> dict:
     return {"stable": stable, "rhp": _count_at(rows, exact, kp, ki, stable), "roots": roots}
 
 
-def is_stabilising(num, den, kp: float, ki: float, kd: float = 0.0) -> bool:
+def is_stabilising(num, den=None, kp: float | None = None, ki: float | None = None,
+                   kd: float = 0.0) -> bool:
     """Whether ``Kp + Ki/s + Kd s`` stabilises ``num/den`` in unity feedback: the exact Routh
     test of ``s D + (Kd s^2 + Kp s + Ki) N`` (rational arithmetic on the floats' values)."""
-    kp, ki = finite(kp, "kp"), finite(ki, "ki")
     n, d = plant_arrays(num, den)
+    _need_gains(kp, ki, "is_stabilising")
+    kp, ki = finite(kp, "kp"), finite(ki, "ki")
     return _hurwitz_exact(_exact_plant_rows(n, d, finite(kd, "kd")), kp, ki)
 
 
@@ -1786,7 +1813,7 @@ def _grid_counts(cells: _Cells, loops: list[_Loop], xs: np.ndarray,
     return out
 
 
-def stable_region(num, den, kd: float = 0.0, wmax: float | None = None, *,
+def stable_region(num, den=None, kd: float = 0.0, wmax: float | None = None, *,
                   kp_range=None, ki_range=None, resolution: int = DEFAULT_RESOLUTION,
                   samples: int = DEFAULT_SAMPLES) -> SBLRegion:
     """The SBL for a fixed ``Kd`` and the stable region(s) in the ``(Kp, Ki)`` plane.
@@ -1892,16 +1919,10 @@ def _as_loop(item, kd: float, k: int) -> _Loop:
                      item.closing_frequency(), _row_scale(item.rows))
         _build_elements(loop)
         return loop
-    if hasattr(item, "as_floats"):
-        num, den = item.as_floats()
-    else:
-        try:
-            num, den = item
-        except (TypeError, ValueError):
-            raise InputError(
-                f"plants[{k}] must be (num, den), a Plant or an AffineLoop"
-            ) from None
-    n, d = plant_arrays(num, den)
+    if not is_plant(item) and not (isinstance(item, (tuple, list)) and len(item) == 2):
+        raise InputError(f"plants[{k}] must be (num, den), a plant object (a python-control "
+                         "system, a plant file) or an AffineLoop")
+    n, d = as_num_den(item, static=True, what=f"plants[{k}]")
     return _plant_loop(n, d, kd)
 
 
@@ -2004,15 +2025,18 @@ def common_stable_region(plants, kd=0.0, wmax: float | None = None, *, kp_range=
     """The region of ``(Kp, Ki)`` stabilising every loop of ``plants`` for the fixed ``Kd``
     (Section 5.5.1.3: the intersection of the SBL regions of the four Kharitonov plants).
 
-    ``plants``: a list of ``(num, den)`` pairs, ``Plant`` objects or :class:`AffineLoop`s;
+    ``plants``: a list of ``(num, den)`` pairs, plant objects (python-control systems, plant
+    files, anything :func:`numeric.plant_input.as_num_den` takes alone) or
+    :class:`AffineLoop` objects;
     ``kd``: one value, or one per plant (ignored for an ``AffineLoop``, whose ``Kd`` is in its
     base).  ``wmax`` (all loops) sets the sampled loci for drawing, default per loop as in
     :func:`stable_region`.  The region is one vertical decomposition by all loops' boundaries,
     each cell labelled by the exact test of every loop; the default box is chosen as in
     :func:`stable_region` for the common region.
     """
-    if isinstance(plants, (str, bytes)) or not hasattr(plants, "__len__"):
-        raise InputError("plants must be a list of (num, den) pairs")
+    if isinstance(plants, (str, bytes)) or is_plant(plants) or not hasattr(plants, "__len__"):
+        raise InputError("plants must be a list of plants ((num, den) pairs, python-control "
+                         "systems, plant objects) or AffineLoops, e.g. [G1, G2]")
     plants = list(plants)
     if not 1 <= len(plants) <= MAX_PLANTS:
         raise InputError(f"plants must have 1..{MAX_PLANTS} entries, got {len(plants)}")

@@ -70,7 +70,8 @@ import scipy.linalg
 import scipy.signal
 
 from derive.errors import InputError
-from numeric.validate import coefficients, finite, signal_array, uniform_grid
+from numeric.plant_input import as_num_den, is_plant
+from numeric.validate import finite, signal_array, uniform_grid
 
 __all__ = ["PID", "PIDBlock", "SimResult", "simulate", "plant_realisation", "pid_realisation",
            "closed_loop_tf", "expm", "expm_scaling", "expm_taylor", "signal_slopes"]
@@ -148,28 +149,10 @@ class SimResult:
 
 
 # ----------------------------------------------------------------------------------- plants
-def _as_pair(p):
-    """(num, den) float arrays from a pair, a derive Plant (``as_floats``) or a control TF."""
-    if hasattr(p, "as_floats"):
-        p = p.as_floats()
-    elif hasattr(p, "num") and hasattr(p, "den") and hasattr(p, "ninputs"):
-        import control
-
-        if p.ninputs != 1 or p.noutputs != 1:
-            raise InputError("only SISO plants can be simulated")
-        if not p.isctime():
-            raise InputError("plants must be continuous-time")
-        num, den = control.tfdata(p)
-        p = (np.asarray(num[0][0], float), np.asarray(den[0][0], float))
-    if not (isinstance(p, (tuple, list)) and len(p) == 2):
-        raise InputError("a plant must be a (num, den) pair of coefficient lists")
-    num = coefficients(p[0], "plant numerator")
-    den = coefficients(p[1], "plant denominator")
-    if not np.any(den):
-        raise InputError("plant denominator is zero")
-    if num.size > den.size:
-        raise InputError("plant is improper (numerator degree exceeds denominator degree)")
-    return num, den
+def _as_pair(p, den=None):
+    """(num, den) float arrays of any plant :func:`numeric.plant_input.as_num_den` takes (a
+    ``(num, den)`` pair, a python-control system, a plant object); a static gain is accepted."""
+    return as_num_den(p, den, static=True)
 
 
 def _is_number(c) -> bool:
@@ -183,10 +166,12 @@ def _is_number(c) -> bool:
 
 
 def _is_single_pair(plants) -> bool:
-    if hasattr(plants, "as_floats") or hasattr(plants, "ninputs"):
+    if is_plant(plants):
         return True
     if isinstance(plants, (tuple, list)) and len(plants) == 2:
         first = plants[0]
+        if isinstance(first, str) and isinstance(plants[1], str):  # ("2", "s^2 + 3*s + 2")
+            return True
         if _is_number(first):
             return True
         if isinstance(first, np.ndarray) and first.ndim <= 1:
@@ -196,11 +181,12 @@ def _is_single_pair(plants) -> bool:
     return False
 
 
-def plant_realisation(num, den):
-    """``(A, B, C, D)`` of ``num/den`` from :func:`scipy.signal.tf2ss` (controllable canonical).
+def plant_realisation(num, den=None):
+    """``(A, B, C, D)`` of ``num/den`` from :func:`scipy.signal.tf2ss` (controllable canonical);
+    ``den=None``: ``num`` is a plant object (:func:`numeric.plant_input.as_num_den`).
 
     A static gain (degree 0) gives empty ``A`` (0x0)."""
-    num, den = _as_pair((num, den))
+    num, den = _as_pair(num, den)
     if den.size == 1:  # static gain
         return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(num[-1] / den[0])
     with warnings.catch_warnings():  # tiny leading numerator terms are legitimate here
@@ -539,9 +525,11 @@ def simulate(
 ) -> SimResult:
     """Simulate a batch of unity-feedback PID loops on a uniform grid ``t``.
 
-    ``plants``: one ``(num, den)`` pair (coefficients highest power first, proper; also a
-    ``derive`` Plant or a SISO ``control.TransferFunction``) or a list of them (orders may
-    differ); ``pids``: one :class:`PID` or a list; both broadcast to a batch ``B``.
+    ``plants``: one plant or a list of them (orders may differ), each anything
+    :func:`numeric.plant_input.as_num_den` takes alone: a ``(num, den)`` pair (coefficient lists
+    highest power first, or strings), a SISO ``control.TransferFunction`` or ``StateSpace``, a
+    plant object with ``as_floats()`` (a ``derive`` Plant, a plant file); proper, a static gain
+    allowed; ``pids``: one :class:`PID` or a list; both broadcast to a batch ``B``.
     ``reference``, ``input_disturbance`` (added to the plant input) and ``output_disturbance``
     (added to the plant output): a scalar (a step switched on at ``t[0]``), an array over ``t``,
     an array ``[B, nt]``, a callable of ``t``, or ``None`` (zero).  Signals are linearly
@@ -837,14 +825,18 @@ class _Switching:
         return np.vstack([self.Psi[b, mode], self._tail])
 
 
-def closed_loop_tf(num, den, pid: PID):
+def closed_loop_tf(num, den=None, pid: PID | None = None):
     """Closed-loop transfer functions ``(T_r, T_di, T_do)`` from r, d_i, d_o to y (no
     saturation) as ``control.TransferFunction``: an independent oracle by polynomial algebra
     (``G = n/d``, ``C = c_n/c_d``: ``T_r = n c_r/(d c_d + n c_y)``, ``T_di = n c_d/(...)``,
-    ``T_do = d c_d/(...)``), not from this module's state-space model."""
+    ``T_do = d c_d/(...)``), not from this module's state-space model.  ``den=None``: ``num`` is
+    a plant object (``closed_loop_tf(G, pid=PID(...))``)."""
     import control
 
-    n, d = _as_pair((num, den))
+    n, d = _as_pair(num, den)
+    if not isinstance(pid, PID):
+        raise InputError("closed_loop_tf needs a PID (after a plant object, by keyword: "
+                         "closed_loop_tf(plant, pid=PID(...)))")
     pi_n = np.array([pid.Kp, pid.Ki])  # (Kp s + Ki) / s
     if pid.N is None:
         c_d = np.array([1.0, 0.0])

@@ -38,6 +38,9 @@ from derive import rules_algebra as ra
 from derive.errors import InputError
 from numeric.validate import finite_real
 
+__all__ = ["CONTROLLER_TYPES", "KINDS", "RULES_DIR", "Range", "Rule", "Variant", "evaluate",
+           "get_rule", "ideal_to_parallel", "load_rules", "parallel", "series_to_parallel"]
+
 RULES_DIR = Path(__file__).with_name("rules")
 CONTROLLER_TYPES = ("P", "PI", "PD", "PID")
 STRUCTURE_TERMS = {

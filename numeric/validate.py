@@ -9,6 +9,8 @@ import numpy as np
 
 from derive.errors import InputError
 
+__all__ = ["coefficients", "finite", "finite_real", "signal_array", "uniform_grid"]
+
 
 def finite(x, what: str) -> float:
     """``x`` as a float; InputError unless it is a finite real number (bools refused).

@@ -637,7 +637,7 @@ def build(
     """
     t0 = time.perf_counter()
     if jobs < 1:
-        raise InputError(f"--jobs must be >= 1, not {jobs}")
+        raise InputError(f"jobs must be >= 1, not {jobs}")
     root = Path(root) if root is not None else repo_root()
     entries_all = catalogue if catalogue is not None else catalogue_mod.load()
     failures: list = []

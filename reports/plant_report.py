@@ -809,7 +809,7 @@ def _replaceable(report: Path) -> None:
     if problem:
         raise InputError(f"cannot write the report to {report.parent}: {report} {problem} (a "
                          "thesis report or your own files are never replaced): choose another "
-                         "--out")
+                         "output folder")
 
 
 def compute(pf, a: dict) -> dict:

@@ -142,8 +142,11 @@ def test_lqr_takes_a_state_space_system():
     np.testing.assert_allclose(np.sort_complex(got.poles), np.sort_complex(E), rtol=1e-9)
     with pytest.raises(InputError, match="only Q and R"):
         lqr(control.ss(A, B, np.eye(4), np.zeros((4, 1))), Q, R, R)
-    with pytest.raises(InputError, match="state-space realisation"):
-        lqr(control.tf([1.0], [1.0, 1.0]), Q, R)
+    # a transfer function: the canonical form (3.12) of its denominator, B = e_n
+    tf_res = lqr(control.tf([3.0], [1.0, 4.0, 6.0, 4.0, 1.0]), Q, R)
+    np.testing.assert_array_equal(tf_res.K, ref.K)
+    with pytest.raises(InputError, match="only Q and R"):
+        lqr(control.tf([1.0], [1.0, 1.0]), Q, R, R)
     with pytest.raises(InputError, match="weights Q and R"):
         lqr(A, B, Q)
     with pytest.raises(InputError, match="continuous-time"):

@@ -178,7 +178,7 @@ def test_unstable_everywhere_gives_no_region():
     ([0.0], [1, 2], "zero polynomial"),
     ([1.0], [0, 0], "zero polynomial"),
     ([float("nan")], [1, 2], "non-finite"),
-    ("1 2", [1, 2], "not a string"),
+    ("1 2 x", [1, 2], "unknown name"),  # text goes through the safe parser
     ([[1, 2]], [1, 2], "list of coefficients"),
 ])
 def test_bad_plants(num, den, match):

@@ -29,9 +29,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> dict:
+    from derive.errors import InputError
     from gui.app import serve
 
-    url = serve(args.port, open_browser=not args.no_browser)
+    try:
+        url = serve(args.port, open_browser=not args.no_browser)
+    except InputError as exc:  # the library names its argument, the command line its flag
+        if str(exc).startswith("port "):
+            raise InputError(f"--{exc}") from None
+        raise
     return {"address": url, "stopped": True}
 
 
