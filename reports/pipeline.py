@@ -706,6 +706,8 @@ def _build_into(tmp: Path, build: Path, *, chosen, partial, claims, registry, fa
     values = collect_values(runs)
     claim_entries = ledger.claim_entries(claims, values)
     declared = check_outputs(runs, {c.id for c in claims}, entries_all)
+    for r in runs:
+        figures.annotate(r.output)  # status, simulated, caption of each figure record
     entries = _ledger_entries(entries_all, chosen, partial, declared)
     artifacts = ledger.artifact_entries(entries, declared, render.planned_files(runs))
     studies = {r.key: {"cache_key": r.cache_key, "title": r.title, "module": r.module,

@@ -310,7 +310,8 @@ def _figure(out: StudyOutput, fig_id: str, title: str, sims: dict, i: int, ylabe
     out.figure(fig_id, title, [
         {"title": "(a) output", "xlabel": "t (s)", "ylabel": ylabel,
          "series": [{"label": "reference", "x": xr, "y": yr, "style": "--"},
-                    {"label": "output (measured)", "x": xs, "y": ys, "style": "-"}]},
+                    {"label": "output (simulated, with sensor noise)", "x": xs, "y": ys,
+                     "style": "-"}]},
         {"title": "(b) control signal", "xlabel": "t (s)", "ylabel": "u (V)",
          "series": [{"label": "u", "x": xu, "y": yu, "style": "-"}]},
     ], layout=[1, 2], note="Simulation, not a measurement: the printed gains on the model "
