@@ -26,6 +26,7 @@ def _random_plants(count, n, seed=0):
 
 def _clear_caches():
     nq.gain_function.cache_clear()
+    nq.matching_record.cache_clear()
     dq._matching.cache_clear()
     codegen.clear_memory_cache()
 

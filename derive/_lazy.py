@@ -32,3 +32,24 @@ def lazy_namespace(package: str, path, exports: Mapping[str, str]
         return sorted(set(namespace) | set(names))
 
     return names, __getattr__, __dir__
+
+
+class LazyModule:
+    """Stands for the module ``name`` in the global ``namespace`` of a module until an attribute
+    is first read: then it imports the module, puts it in ``namespace[alias]`` (so later reads
+    cost nothing) and returns the attribute.  ``sympy = LazyModule("sympy", globals())`` lets a
+    module whose cheap paths do not need SymPy (a number literal, a coefficient list, generated
+    code loaded from disk) be imported without it."""
+
+    def __init__(self, name: str, namespace: dict, alias: str | None = None):
+        self._name = name
+        self._namespace = namespace
+        self._alias = alias or name.rpartition(".")[2]
+
+    def __getattr__(self, attr: str):
+        module = importlib.import_module(self._name)
+        self._namespace[self._alias] = module
+        return getattr(module, attr)
+
+    def __repr__(self) -> str:
+        return f"<lazy module {self._name!r} (not imported yet)>"

@@ -21,6 +21,19 @@ detected by its name/content hash mismatch and regenerated.
   :class:`~derive.errors.InputError` line naming it.
 - Loaded functions are cached in memory by (folder, hash); the expensive source construction
   (CSE + printing) is cached by the inputs.
+- :func:`generate_cached` ``(name, key, build) -> (f, meta)`` loads a generated function
+  *without importing SymPy* when it was generated before: a manifest
+  ``<name>-<sha256(key)[:16]>.json`` beside the module records the module's content hash and
+  the caller's JSON ``meta`` (e.g. which powers of s a matching fixes, the LaTeX of the
+  formulas).  The key is the caller's inputs plus :func:`derivation_digest` -- the source text
+  of every module of ``derive/``, SymPy's release file and the Python version, the only things a
+  derivation in ``derive/`` can depend on -- so any edit of a derivation, of this generator or an
+  upgrade of SymPy misses the manifest and runs ``build()`` (SymPy) again.  A missing, corrupt
+  or foreign manifest, or a module whose content no longer matches the recorded hash, is a miss
+  too: the function is derived and generated again and the manifest rewritten.
+
+SymPy itself is imported on first use (:class:`derive._lazy.LazyModule`), so loading generated
+code from disk costs only numpy and the generated module.
 """
 
 from __future__ import annotations
@@ -28,23 +41,28 @@ from __future__ import annotations
 import contextlib
 import errno
 import hashlib
+import importlib.util
+import json
 import keyword
 import os
 import re
 import stat
+import sys
 import tempfile
 import textwrap
 import types
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
-import sympy
-from sympy.printing.numpy import NumPyPrinter
-
+from derive._lazy import LazyModule
 from derive.errors import InputError
 
-__all__ = ["generate", "generate_source", "gen_dir", "default_gen_dir", "use_gen_dir",
-           "source_path", "clear_memory_cache", "read_regular_file", "SpecialFileError"]
+sympy = LazyModule("sympy", globals())
+
+__all__ = ["generate", "generate_source", "generate_cached", "derivation_digest", "gen_dir",
+           "default_gen_dir", "use_gen_dir", "source_path", "clear_memory_cache",
+           "read_regular_file", "SpecialFileError", "MANIFEST_FORMAT"]
 
 ENV = "PIDKIT_GEN_DIR"
 _SOURCE_CACHE: dict[tuple, tuple[str, str]] = {}
@@ -80,9 +98,11 @@ def use_gen_dir(folder: str | Path) -> Iterator[Path]:
 
 
 def clear_memory_cache() -> None:
-    """Forget generated sources and loaded functions (the files on disk stay)."""
+    """Forget generated sources, loaded functions and manifests (the files on disk stay)."""
     _SOURCE_CACHE.clear()
     _LOADED.clear()
+    _MANIFESTS.clear()
+    _DIGEST.clear()
 
 
 def _identifier(name: str, taken: set[str]) -> str:
@@ -119,6 +139,8 @@ def generate_source(
         names = sorted(map(str, missing))
         raise ValueError(f"formulas use symbols that are not arguments: {names}")
     replacements, reduced = sympy.cse(values, symbols=sympy.numbered_symbols("_cse"))
+    from sympy.printing.numpy import NumPyPrinter
+
     printer = NumPyPrinter({"fully_qualified_modules": True, "inline": True})
     argnames = [safe[a].name for a in args]
     lines = []
@@ -270,6 +292,11 @@ def generate(
             raise InputError(f"cannot write generated code to {folder}: {_reason(exc)} (set "
                              f"{ENV} to a writable folder)") from None
         data = source.encode("utf-8")
+    return _load(name, folder, path, digest, data)
+
+
+def _load(name: str, folder: Path, path: Path, digest: str, data: bytes) -> Callable[..., dict]:
+    """The function ``name`` of the verified module bytes ``data`` (cached by folder, hash)."""
     loaded_key = (str(folder.resolve()), digest)
     fn = _LOADED.get(loaded_key)
     if fn is None:
@@ -283,3 +310,111 @@ def generate(
         fn.source_path = str(path)
         _LOADED[loaded_key] = fn
     return fn
+
+
+# ---------------------------------------------------------------------------------------------
+# generated code loaded without SymPy: manifests
+
+#: Manifest format, part of every manifest key.
+MANIFEST_FORMAT = 1
+#: A manifest holds a module hash and some LaTeX; anything beyond this is not one of ours.
+MAX_MANIFEST_BYTES = 4 << 20
+_MANIFESTS: dict[tuple[str, str], tuple[str, Any]] = {}
+_DERIVE = Path(__file__).resolve().parent
+_DIGEST: dict[str, str] = {}
+
+
+def derivation_digest() -> str:
+    """sha256 over what a derivation of ``derive/`` and its generated code can depend on: the
+    text of every ``.py`` file under ``derive/`` (by relative path), SymPy's ``release.py``
+    (its version; read, not imported) and the Python version.  Cached per process
+    (:func:`clear_memory_cache` forgets it)."""
+    folder = str(_DERIVE)
+    if folder not in _DIGEST:
+        _DIGEST[folder] = _derivation_digest()
+    return _DIGEST[folder]
+
+
+def _derivation_digest() -> str:
+    h = hashlib.sha256()
+    for p in sorted(_DERIVE.rglob("*.py"), key=lambda q: q.relative_to(_DERIVE).as_posix()):
+        if "__pycache__" in p.parts:
+            continue
+        h.update(p.relative_to(_DERIVE).as_posix().encode("utf-8") + b"\0")
+        h.update(hashlib.sha256(p.read_bytes()).hexdigest().encode("ascii") + b"\n")
+    spec = importlib.util.find_spec("sympy")
+    release = Path(spec.origin).parent / "release.py" if spec and spec.origin else None
+    h.update(b"sympy\0" + (release.read_bytes() if release and release.is_file() else b"?"))
+    h.update(("python\0" + ".".join(map(str, sys.version_info[:3]))).encode("ascii"))
+    return h.hexdigest()
+
+
+def _manifest_key(name: str, key: Mapping[str, Any]) -> dict:
+    """The manifest's key as JSON values (what reading it back gives: tuples become lists)."""
+    return json.loads(_canonical({"format": MANIFEST_FORMAT, "name": name, "key": dict(key),
+                                  "derivation": derivation_digest()}))
+
+
+def _canonical(obj: Any) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
+                      allow_nan=False)
+
+
+def _read_manifest(path: Path, full_key: dict) -> tuple[str, Any] | None:
+    """``(module digest, meta)`` of the manifest at ``path`` if it is ours and for ``full_key``."""
+    try:
+        entry = json.loads(read_regular_file(path, MAX_MANIFEST_BYTES).decode("utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    if not isinstance(entry, dict) or set(entry) != {"key", "digest", "meta"}:
+        return None
+    digest = entry["digest"]
+    if entry["key"] != full_key or not (isinstance(digest, str)
+                                        and re.fullmatch(r"[0-9a-f]{16}", digest)):
+        return None
+    return digest, entry["meta"]
+
+
+def generate_cached(
+    name: str, key: Mapping[str, Any],
+    build: Callable[[], tuple[Mapping[str, sympy.Expr], Sequence[sympy.Symbol], str, Any]],
+) -> tuple[Callable[..., dict], Any]:
+    """``(f, meta)``: the generated function ``name`` for the JSON ``key``, and ``meta``.
+
+    ``build()`` derives it (SymPy) and returns ``(exprs, args, doc, meta)`` as for
+    :func:`generate`, plus any JSON ``meta`` the caller needs besides the function.  When the
+    manifest for (``name``, ``key``, :func:`derivation_digest`) exists and its module file is
+    intact, neither ``build`` nor SymPy runs: the module is read, its hash checked, and it is
+    executed.  Otherwise ``build()`` runs, :func:`generate` writes the module and the manifest
+    is written (atomically).  ``meta`` is returned as its JSON round trip on both paths (dict
+    order kept), so a hit and a miss give equal values.  ``key`` must hold every input of
+    ``build`` (the derivation's source is in the digest)."""
+    _check_name(name)
+    full_key = _manifest_key(name, key)
+    text = _canonical(full_key)
+    tag = _digest(text)
+    folder = gen_dir()
+    path = folder / f"{name}-{tag}.json"
+    found = _MANIFESTS.get((str(folder), text))
+    if found is None:
+        found = _read_manifest(path, full_key)
+    if found is not None:
+        digest, meta = found
+        module = folder / f"{name}-{digest}.py"
+        data = _read_ok(module, digest)
+        if data is not None:
+            _MANIFESTS[(str(folder), text)] = found
+            return _load(name, folder, module, digest, data), json.loads(json.dumps(meta))
+    exprs, args, doc, meta = build()
+    fn = generate(name, exprs, args, doc)
+    digest = Path(fn.source_path).stem.rpartition("-")[2]
+    meta_text = json.dumps(meta, ensure_ascii=False, allow_nan=False)
+    entry = ('{"key":' + text + ',"digest":"' + digest + '","meta":' + meta_text + "}\n")
+    try:
+        _write_atomic(path, entry)
+    except OSError as exc:
+        raise InputError(f"cannot write generated code to {folder}: {_reason(exc)} (set "
+                         f"{ENV} to a writable folder)") from None
+    meta = json.loads(meta_text)
+    _MANIFESTS[(str(folder), text)] = (digest, meta)
+    return fn, json.loads(meta_text)

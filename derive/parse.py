@@ -39,6 +39,14 @@ finite and, when nonzero, not underflow in double precision.
 
 Every error is a :class:`derive.errors.InputError` with a one-line message saying what is wrong
 and, where useful, the 1-based character position (``at position 3``).
+
+SymPy is imported on first use (:class:`derive._lazy.LazyModule`): coefficient lists and single
+number literals are read as :class:`fractions.Fraction` first, and :func:`parse_float`,
+:func:`parse_floats` and :func:`parse_plant_floats` (the floats of :func:`parse_number`,
+:func:`parse_vector` and :func:`parse_plant`) never need SymPy for them -- what the command line
+reads for ``--kd 10`` or ``--den "1 2 1"`` costs no SymPy import.  Anything else (an expression
+such as ``(s+1)^2``) goes through the SymPy parser, with the same results and messages.  Exact
+values become floats through :class:`~fractions.Fraction` (correctly rounded) on every path.
 """
 
 from __future__ import annotations
@@ -50,9 +58,10 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
-import sympy
-
+from derive._lazy import LazyModule
 from derive.errors import InputError
+
+sympy = LazyModule("sympy", globals())
 
 __all__ = [
     "MAX_BITS",
@@ -62,8 +71,11 @@ __all__ = [
     "MAX_TEXT_LENGTH",
     "MAX_TOKENS",
     "Plant",
+    "parse_float",
+    "parse_floats",
     "parse_number",
     "parse_plant",
+    "parse_plant_floats",
     "parse_poly",
     "parse_vector",
 ]
@@ -110,6 +122,23 @@ _NAME_HINTS = {
 
 
 def _literal(text: str, pos: int, what: str) -> sympy.Rational:
+    """Exact value of an unsigned number literal ``text`` starting at 0-based ``pos``
+    (:func:`_fraction_literal` as a SymPy number)."""
+    return _rational(_fraction_literal(text, pos, what))
+
+
+def _rational(value: Fraction) -> sympy.Rational:
+    return sympy.Rational(value.numerator, value.denominator)
+
+
+def _to_float(value: Fraction | sympy.Rational) -> float:
+    """The correctly rounded float of an exact value (Fraction or SymPy rational)."""
+    if not isinstance(value, Fraction):
+        value = Fraction(int(value.p), int(value.q))
+    return float(value)
+
+
+def _fraction_literal(text: str, pos: int, what: str) -> Fraction:
     """Exact value of an unsigned number literal ``text`` starting at 0-based ``pos``.
 
     The decimal digits and exponent are combined as integers (no float on the way), after a
@@ -124,7 +153,7 @@ def _literal(text: str, pos: int, what: str) -> sympy.Rational:
     exp_text = m.group("exp") or "0"
     digits = (int_part + frac_part).lstrip("0")
     if not digits:
-        return sympy.Integer(0)
+        return Fraction(0)
     exp_digits = exp_text.lstrip("+-").lstrip("0")
     if len(exp_digits) > _MAX_EXPONENT_DIGITS:
         kind = "underflows to zero" if exp_text.startswith("-") else "overflows"
@@ -142,12 +171,12 @@ def _literal(text: str, pos: int, what: str) -> sympy.Rational:
         raise InputError(f"{label} underflows to zero in floating point")
     value = Fraction(int(int_part + frac_part)) * Fraction(10) ** (exponent - len(frac_part))
     _check_float(value, label)
-    return sympy.Rational(value.numerator, value.denominator)
+    return value
 
 
 def _check_float(value: Fraction | sympy.Rational, what: str) -> None:
     """Reject an exact value that is not finite, or underflows to 0, in double precision."""
-    if isinstance(value, sympy.Rational):
+    if not isinstance(value, Fraction):
         value = Fraction(int(value.p), int(value.q))
     try:
         f = float(value)
@@ -217,7 +246,7 @@ def _split_list(text: str, what: str, *, force: bool) -> list[tuple[str, int]] |
     return entries
 
 
-def _list_values(entries: list[tuple[str, int]], what: str) -> list[sympy.Rational]:
+def _list_values(entries: list[tuple[str, int]], what: str) -> list[Fraction]:
     values = []
     for entry, pos in entries:
         m = _SIGNED_NUMBER_RE.fullmatch(entry)
@@ -228,9 +257,24 @@ def _list_values(entries: list[tuple[str, int]], what: str) -> list[sympy.Ration
                 " (a list holds number literals only)"
             )
         sign = m.group("sign")
-        value = _literal(entry[len(sign):], pos + len(sign), what)
+        value = _fraction_literal(entry[len(sign):], pos + len(sign), what)
         values.append(-value if sign == "-" else value)
     return values
+
+
+def _signed_literal(text: str, what: str) -> Fraction | None:
+    """The exact value of ``text`` when it is one signed number literal (spaces around it
+    allowed), else ``None`` (the expression parser then reads it).  The same value and the same
+    errors as the expression parser, which reads a literal with a sign as the unary operator
+    applied to the literal."""
+    body = text.strip(_SPACE)
+    m = _SIGNED_NUMBER_RE.fullmatch(body)
+    if m is None:
+        return None
+    sign = m.group("sign")
+    start = len(text) - len(text.lstrip(_SPACE)) + len(sign)
+    value = _fraction_literal(body[len(sign):], start, what)
+    return -value if sign == "-" else value
 
 
 # --------------------------------------------------------------------------------------------
@@ -532,13 +576,25 @@ def parse_number(text: str, *, what: str = "number") -> sympy.Rational:
     ``-(0.5)``); zero is allowed.  No names: ``inf``, ``nan``, ``pi``, ``1j`` are rejected.
     ``what`` names the input in error messages (e.g. ``"--kd"``).
     """
+    value = _number(text, what)
+    return value if not isinstance(value, Fraction) else _rational(value)
+
+
+def _number(text: str, what: str) -> Fraction | sympy.Rational:
     text = _check_text(text, what)
     if _split_list(text, what, force=False) is not None:
         raise InputError(f"{what}: expected one number, got a list")
-    coeffs = _parse_expression(text, None, what)
-    value = coeffs[0] if coeffs else sympy.Integer(0)
+    value = _signed_literal(text, what)
+    if value is None:
+        coeffs = _parse_expression(text, None, what)
+        value = coeffs[0] if coeffs else sympy.Integer(0)
     _check_float(value, what)
     return value
+
+
+def parse_float(text: str, *, what: str = "number") -> float:
+    """``float(parse_number(text))``; a number literal is read without importing SymPy."""
+    return _to_float(_number(text, what))
 
 
 def parse_vector(
@@ -549,6 +605,10 @@ def parse_vector(
     Entries are signed number literals (``-2``, ``1e-5``); zeros are kept.  The length must be in
     ``min_len..max_len``.
     """
+    return [_rational(v) for v in _vector(text, min_len, max_len, what)]
+
+
+def _vector(text: str, min_len: int, max_len: int, what: str) -> list[Fraction]:
     text = _check_text(text, what)
     entries = _split_list(text, what, force=True)
     values = _list_values(entries, what)
@@ -556,6 +616,13 @@ def parse_vector(
         want = str(min_len) if min_len == max_len else f"{min_len}..{max_len}"
         raise InputError(f"{what}: expected {want} numbers, got {len(values)}")
     return values
+
+
+def parse_floats(
+    text: str, *, min_len: int = 1, max_len: int = 64, what: str = "vector"
+) -> list[float]:
+    """The floats of :func:`parse_vector` (the same checks; no SymPy)."""
+    return [_to_float(v) for v in _vector(text, min_len, max_len, what)]
 
 
 def parse_poly(text: str, var: str = "s", *, what: str = "polynomial") -> list[sympy.Rational]:
@@ -567,13 +634,25 @@ def parse_poly(text: str, var: str = "s", *, what: str = "polynomial") -> list[s
     text, the zero polynomial, unknown names, implicit multiplication, non-constant or zero
     divisors, bad exponents, degree above ``MAX_DEGREE`` and non-finite numbers.
     """
+    coeffs = _poly_fractions(text, var, what)
+    if coeffs is not None:
+        return [_rational(c) for c in coeffs]
+    return _finish_poly(_parse_expression(text, var, what), what, var)
+
+
+def _poly_fractions(text: str, var: str, what: str) -> list[Fraction] | None:
+    """:func:`parse_poly` as Fractions when ``text`` is a coefficient list or one number
+    literal, else ``None`` (an expression: the SymPy parser reads it)."""
     var = _check_var(var)
     text = _check_text(text, what)
     entries = _split_list(text, what, force=False)
     if entries is not None:
         coeffs = _list_values(entries, what)
     else:
-        coeffs = _parse_expression(text, var, what)
+        value = _signed_literal(text, what)
+        if value is None:
+            return None
+        coeffs = [value]
     return _finish_poly(coeffs, what, var)
 
 
@@ -602,6 +681,36 @@ def _to_rational(x: Any, what: str) -> sympy.Rational:
     return sympy.Rational(f)  # exact binary value of the float
 
 
+def _normalised(num: list, den: list) -> tuple[list, list]:
+    """``(num, den)`` of a plant from exact coefficients (SymPy rationals or Fractions): leading
+    zeros stripped, divided by the leading denominator coefficient, every coefficient finite in
+    double precision; :class:`InputError` for a zero numerator or denominator, a constant
+    denominator or an improper plant (the checks of :class:`Plant`)."""
+    num, den = _strip(num), _strip(den)
+    if not den:
+        raise InputError("the denominator is zero")
+    if not num:
+        raise InputError("zero gain: the numerator is zero")
+    if len(den) == 1:
+        raise InputError(
+            "the denominator is a constant (order 0): a plant needs at least one pole"
+        )
+    if len(num) > len(den):
+        raise InputError(
+            f"improper plant: numerator degree {len(num) - 1} > denominator degree "
+            f"{len(den) - 1}"
+        )
+    lead = den[0]
+    num = [c / lead for c in num]
+    den = [c / lead for c in den]
+    n = len(den) - 1
+    for k, c in enumerate(num):
+        _check_float(c, f"plant: the numerator coefficient of s^{len(num) - 1 - k}")
+    for k, c in enumerate(den):
+        _check_float(c, f"plant: the denominator coefficient of s^{n - k}")
+    return num, den
+
+
 @dataclass(frozen=True)
 class Plant:
     """A proper SISO plant ``G(s) = num(s)/den(s)`` with exact coefficients, ``den`` monic.
@@ -621,29 +730,8 @@ class Plant:
     den: tuple[sympy.Rational, ...]
 
     def __post_init__(self):
-        num = _strip([_to_rational(c, "numerator") for c in self.num])
-        den = _strip([_to_rational(c, "denominator") for c in self.den])
-        if not den:
-            raise InputError("the denominator is zero")
-        if not num:
-            raise InputError("zero gain: the numerator is zero")
-        if len(den) == 1:
-            raise InputError(
-                "the denominator is a constant (order 0): a plant needs at least one pole"
-            )
-        if len(num) > len(den):
-            raise InputError(
-                f"improper plant: numerator degree {len(num) - 1} > denominator degree "
-                f"{len(den) - 1}"
-            )
-        lead = den[0]
-        num = [c / lead for c in num]
-        den = [c / lead for c in den]
-        n = len(den) - 1
-        for k, c in enumerate(num):
-            _check_float(c, f"plant: the numerator coefficient of s^{len(num) - 1 - k}")
-        for k, c in enumerate(den):
-            _check_float(c, f"plant: the denominator coefficient of s^{n - k}")
+        num, den = _normalised([_to_rational(c, "numerator") for c in self.num],
+                               [_to_rational(c, "denominator") for c in self.den])
         object.__setattr__(self, "num", tuple(num))
         object.__setattr__(self, "den", tuple(den))
 
@@ -682,7 +770,7 @@ class Plant:
 
     def as_floats(self) -> tuple[list[float], list[float]]:
         """``(num, den)`` as float lists, highest power first (den monic)."""
-        return [float(c) for c in self.num], [float(c) for c in self.den]
+        return [_to_float(c) for c in self.num], [_to_float(c) for c in self.den]
 
     def sympy_tf(self, s: sympy.Symbol | None = None) -> tuple[sympy.Expr, sympy.Expr]:
         """``(num(s), den(s))`` as SymPy expressions in ``s`` (``Symbol("s")`` by default)."""
@@ -703,17 +791,41 @@ def parse_plant(num: str, den: str, *, max_order: int = 20) -> Plant:
     denominator degree 2"), a zero numerator ("zero gain: the numerator is zero"), a constant
     denominator, or an order above ``max_order``.
     """
+    n, d = _plant_parts(num, den, max_order, parse_poly)
+    return Plant(tuple(n), tuple(d))
+
+
+def _plant_parts(num: str, den: str, max_order: int, parse) -> tuple[list, list]:
+    """The checked coefficient lists of :func:`parse_plant` (``parse`` as :func:`parse_poly`;
+    it may return ``None`` for "not read here")."""
     try:
-        n = parse_poly(num, what="numerator")
+        n = parse(num, what="numerator")
     except InputError as exc:
         if "zero polynomial" in str(exc):
             raise InputError("zero gain: the numerator is zero") from None
         raise
-    d = parse_poly(den, what="denominator")
+    if n is None:  # the numerator's errors come first: the exact parser reads it
+        return n, None
+    d = parse(den, what="denominator")
+    if d is None:
+        return n, d
     if len(d) == 1:
         raise InputError(
             "the denominator is a constant (order 0): a plant needs at least one pole"
         )
     if len(d) - 1 > max_order:
         raise InputError(f"plant order {len(d) - 1} exceeds the limit of {max_order}")
-    return Plant(tuple(n), tuple(d))
+    return n, d
+
+
+def parse_plant_floats(num: str, den: str, *, max_order: int = 20
+                       ) -> tuple[list[float], list[float]]:
+    """``parse_plant(num, den).as_floats()``: the same checks, normalisation and errors, and no
+    SymPy when ``num`` and ``den`` are coefficient lists or single number literals (exact
+    arithmetic on Fractions); an expression goes through :func:`parse_plant`."""
+    n, d = _plant_parts(num, den, max_order,
+                        lambda text, what: _poly_fractions(text, "s", what))
+    if n is None or d is None:
+        return parse_plant(num, den, max_order=max_order).as_floats()
+    n, d = _normalised(n, d)
+    return [_to_float(c) for c in n], [_to_float(c) for c in d]

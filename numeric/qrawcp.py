@@ -37,6 +37,13 @@ The default rule ``"auto"`` (used whenever the caller names no rule and gives no
    ``stable = False`` and a ``rule_reason`` that says so.
 
 :func:`solve_simo` solves the SIMO (k = 2) system (3.40) as derived in :mod:`derive.simo`.
+
+Generated code is loaded without SymPy once it exists (:func:`derive.codegen.generate_cached`):
+what a design reads of the symbolic matching besides its function (the matched powers, the
+anchor, the unmatched powers and the LaTeX of the formulas) is kept in the function's manifest
+(:func:`matching_record`), so a design with cached code imports numpy, scipy.linalg (the LQR)
+and the generated module only; :mod:`derive.qrawcp` (SymPy) is imported when a matching has to
+be derived.
 """
 
 from __future__ import annotations
@@ -44,23 +51,30 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import SimpleNamespace
 
 import numpy as np
 
 from derive import codegen
-from derive import qrawcp as dq
+from derive._lazy import LazyModule
 from derive.errors import InputError
 from numeric.lqr import canonical_form, lqr
 from numeric.plant_input import as_num_den
 from numeric.validate import finite
 
+dq = LazyModule("derive.qrawcp", globals(), "dq")  # SymPy: only to derive a matching
+
 __all__ = ["QrawcpResult", "design", "parse_rule", "gain_function", "search_grid",
-           "residual_scale", "SimoResult", "solve_simo", "AUTO", "AUTO_DOMINANT",
-           "SEARCH_SPAN", "SEARCH_PER_DECADE", "DECAY_FRACTION"]
+           "residual_scale", "SimoResult", "solve_simo", "matching_record", "MatchingRecord",
+           "RULES", "AUTO", "AUTO_DOMINANT", "SEARCH_SPAN", "SEARCH_PER_DECADE", "DECAY_FRACTION"]
 
 MIN_ORDER, MAX_ORDER = 2, 8
+
+#: The rules of :data:`derive.qrawcp.RULES`, here so that reading a rule needs no SymPy
+#: (tests/test_startup.py checks that the two agree).
+RULES = ("kd", "value", "dominant", "coefficient", "s3")
 
 #: The default rule's name.
 AUTO = "auto"
@@ -191,7 +205,7 @@ def parse_rule(rule: str, *, allow_auto: bool = False) -> tuple[str, float | Non
     kind = kind.strip().lower()
     if allow_auto and kind == AUTO and not arg.strip():
         return AUTO, None
-    if kind not in dq.RULES:
+    if kind not in RULES:
         raise InputError(f"unknown lambda rule {rule!r}: use {names}")
     if kind in ("value", "dominant"):
         if not arg.strip():
@@ -206,20 +220,52 @@ def parse_rule(rule: str, *, allow_auto: bool = False) -> tuple[str, float | Non
     return kind, None
 
 
+@dataclass(frozen=True)
+class MatchingRecord:
+    """What a design reads of :func:`derive.qrawcp.matching` ``(n, kind, pi, m)``: the matched
+    powers of s (low first), the anchor power (None when L is given), the unmatched powers
+    (``sorted(matching.residual)``), ``matching.latex()`` and the generated function ``f``."""
+
+    matched: tuple
+    anchor: int | None
+    residual: tuple
+    latex: dict
+    f: Callable[..., dict]
+
+
+@functools.cache
+def matching_record(n: int, kind: str, pi: bool, m: int = 0) -> MatchingRecord:
+    """The :class:`MatchingRecord` of this matching, from the generated code's manifest when it
+    exists (no SymPy), else derived by :func:`derive.qrawcp.matching` (which raises
+    :class:`InputError` for a rule that does not apply to this order or numerator degree: a
+    manifest exists only for a matching that was derived) and stored (cached in memory)."""
+    tag = "" if m == 0 else f"_m{m}"
+    name = f"qrawcp_n{n}{tag}_{kind}{'_pi' if pi else ''}"
+
+    def build():
+        mt = dq.matching(n, kind, pi, m)
+        plant = "all-pole plant" if m == 0 else f"plant with a degree-{m} numerator"
+        doc = (
+            f"QRAWCP gains for an order-{n} {plant}, rule {kind}{' (PI)' if pi else ''}: "
+            f"matched powers of s {list(mt.matched)}.  Thesis (3.16)-(3.21); derive/qrawcp.py."
+        )
+        meta = {"matched": list(mt.matched), "anchor": mt.anchor,
+                "residual": sorted(mt.residual), "latex": mt.latex()}
+        return dict(mt.formulas), list(mt.inputs), doc, meta
+
+    key = {"function": "numeric.qrawcp.matching_record", "n": n, "kind": kind, "pi": bool(pi),
+           "m": m}
+    f, meta = codegen.generate_cached(name, key, build)
+    return MatchingRecord(tuple(meta["matched"]), meta["anchor"], tuple(meta["residual"]),
+                          dict(meta["latex"]), f)
+
+
 @functools.cache
 def gain_function(n: int, kind: str, pi: bool, m: int = 0):
     """The generated vectorised function ``f(a0..a_{n-1}, c0..c_{n-1}, b0..b_m, L, Kd, delta)``
     -> {"L", "lam", "Kp", "Ki", "Kd"} for this matching (cached in memory); ``m`` is the
     numerator degree (0: all-pole, ``b0`` alone)."""
-    mt = dq.matching(n, kind, pi, m)
-    tag = "" if m == 0 else f"_m{m}"
-    name = f"qrawcp_n{n}{tag}_{kind}{'_pi' if pi else ''}"
-    plant = "all-pole plant" if m == 0 else f"plant with a degree-{m} numerator"
-    doc = (
-        f"QRAWCP gains for an order-{n} {plant}, rule {kind}{' (PI)' if pi else ''}: "
-        f"matched powers of s {list(mt.matched)}.  Thesis (3.16)-(3.21); derive/qrawcp.py."
-    )
-    return codegen.generate(name, dict(mt.formulas), list(mt.inputs), doc=doc)
+    return matching_record(n, kind, pi, m).f
 
 
 def _check_order(n: int) -> None:
@@ -391,7 +437,7 @@ def design(
     # the rules auto tries, checked for this order and relative degree before the LQR
     for k_ in ((("s3",) if pi or n >= 3 else ("dominant",)) + ("value",)
                if kind == AUTO else (kind,)):
-        dq.matching(n, k_, pi, m)
+        matching_record(n, k_, pi, m)
     A, B = canonical_form(den_m)
     res = lqr(A, B, np.diag(qv), np.array([[r]]))
     k = res.K[0]
@@ -408,16 +454,15 @@ def design(
 def _evaluate(ctx, kind: str, x: float | None) -> QrawcpResult:
     """One design with rule ``kind`` (and its number ``x``: value:X, dominant:M)."""
     n, m, pi = ctx.n, ctx.m, ctx.pi
-    mt = dq.matching(n, kind, pi, m)
+    mt = matching_record(n, kind, pi, m)
     if kind == "value":
         L_in = -x
     elif kind == "dominant":
         L_in = -x * float(np.max(ctx.lqr.poles.real))
     else:
         L_in = 0.0
-    f = gain_function(n, kind, pi, m)
     with np.errstate(divide="ignore", invalid="ignore"):
-        out = f(*ctx.a, *ctx.c, *ctx.b, L_in, ctx.kd, ctx.delta)
+        out = mt.f(*ctx.a, *ctx.c, *ctx.b, L_in, ctx.kd, ctx.delta)
     L = float(out["L"])
     Kp, Ki, Kd = float(out["Kp"]), float(out["Ki"]), float(out["Kd"])
     if not all(math.isfinite(v) for v in (L, Kp, Ki, Kd)):
@@ -431,7 +476,7 @@ def _evaluate(ctx, kind: str, x: float | None) -> QrawcpResult:
         matched = sorted(matched + [mt.anchor])
     residual = {}
     scaled = []
-    for j in sorted(mt.residual):
+    for j in mt.residual:
         if j not in matched:
             d = float(target[n + 1 - j] - achieved[n + 1 - j])
             residual[f"s^{j}"] = d
@@ -454,7 +499,7 @@ def _evaluate(ctx, kind: str, x: float | None) -> QrawcpResult:
         rule=_rule_name(kind, x, ctx.delta, pi),
         q=[float(v) for v in ctx.q],
         r=ctx.r,
-        formulas=mt.latex(),
+        formulas=dict(mt.latex),
         P=ctx.lqr.P.tolist(),
         b0=float(ctx.num[-1]),
         den=[float(v) for v in ctx.den],
@@ -539,10 +584,10 @@ def _auto(ctx) -> QrawcpResult:
 def _search(ctx) -> tuple[QrawcpResult | None, dict]:
     """Step 2 of the auto rule (module docstring): (the chosen design or None, the record)."""
     n, pi = ctx.n, ctx.pi
-    mt = dq.matching(n, "value", pi, ctx.m)
-    f = gain_function(n, "value", pi, ctx.m)
+    mt = matching_record(n, "value", pi, ctx.m)
+    f = mt.f
     Ls = search_grid(ctx.lqr.poles)
-    unmatched = sorted(mt.residual)
+    unmatched = list(mt.residual)
     cols = [n + 1 - j for j in unmatched]
     w = ctx.weights[unmatched]
     cpoly = np.concatenate([[1.0], ctx.c[::-1]])

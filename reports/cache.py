@@ -3,9 +3,9 @@
 The key of a study is the sha256 of its key (``ch3/examples``), the canonical JSON of its
 settings, the source text of every ``.py`` file under ``derive/``, ``numeric/``,
 ``reports/studies/`` (and ``reports/study.py``, whose :func:`~reports.study.jsonable` shapes the
-results), the tuning-rule data ``numeric/rules/*.toml``, the versions of python, numpy, scipy,
-sympy, control and matplotlib, and the entry format (:data:`FORMAT`).  Any change to any of them
-recomputes the study.
+results, and ``reports/content.py``, which shapes their sections), the tuning-rule data
+``numeric/rules/*.toml``, the versions of python, numpy, scipy, sympy, control and matplotlib,
+and the entry format (:data:`FORMAT`).  Any change to any of them recomputes the study.
 
 An entry is ``{"key": <its key>, "payload": ..., "sha256": <sha256 of key, NUL, canonical
 payload>}``: it is bound to its key, so another key's well-formed entry copied over it is a
@@ -20,6 +20,13 @@ warning line says why:
 - the stored key or the hash does not match;
 - the caller's ``check(payload)`` (the payload's shape: :func:`reports.pipeline.payload_problem`
   for studies) rejects it.
+
+Reading an entry does not re-encode it: an entry with exactly the layout :meth:`Cache.store`
+writes has its hash checked on the payload's bytes as stored (the canonical text the hash was
+computed on) and is decoded once; anything else (hand-edited, another layout) goes through the
+full check above, which re-encodes the decoded payload canonically and says what is wrong.
+:meth:`Cache.probe` checks an entry that way without decoding it (the warm build's "is it still
+the entry the report was built from?").
 
 A missing entry is a silent miss.  A cache that cannot be written (read-only, full, a file in
 the way) costs one warning and the caching: the build still succeeds.  Writes are atomic (a
@@ -38,6 +45,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import sys
 import tempfile
 from collections.abc import Callable
@@ -46,13 +54,12 @@ from pathlib import Path
 from typing import Any
 
 from derive.codegen import SpecialFileError, read_regular_file
-from reports.study import jsonable
 
 ROOT = Path(__file__).resolve().parent.parent
 
 #: Folders whose ``.py`` files enter every study's key, and the data files that do.
 SOURCE_DIRS = ("derive", "numeric", "reports/studies")
-SOURCE_FILES = ("reports/study.py",)
+SOURCE_FILES = ("reports/study.py", "reports/content.py")
 SOURCE_GLOBS = ("numeric/rules/*.toml",)
 
 LIBRARIES = ("numpy", "scipy", "sympy", "control", "matplotlib")
@@ -111,10 +118,17 @@ def source_digest(root: str | Path = ROOT) -> str:
 def study_key(name: str, settings: dict, sources: str, versions: dict[str, str]) -> str:
     """The cache key of one study: ``name`` (``ch3/examples``), its settings, the source digest
     (:func:`source_digest`) and the library versions (:func:`library_versions`)."""
+    from reports.study import jsonable  # numpy: not needed when the settings are JSON already
+
+    return study_key_json(name, jsonable(settings), sources, versions)
+
+
+def study_key_json(name: str, settings: dict, sources: str, versions: dict[str, str]) -> str:
+    """:func:`study_key` of settings that are JSON values already (``jsonable(settings)``)."""
     return sha256_text(canonical_json({
         "format": FORMAT,
         "study": name,
-        "settings": jsonable(settings),
+        "settings": settings,
         "sources": sources,
         "versions": versions,
     }))
@@ -140,6 +154,30 @@ def atomic_write_text(path: str | Path, text: str) -> None:
 def entry_hash(key: str, payload_text: str) -> str:
     """The ``sha256`` field of an entry: binds the canonical payload text to its key."""
     return sha256_text(key + "\0" + payload_text)
+
+
+#: The end of an entry as :meth:`Cache.store` writes it: the hash field, ``}`` and a newline.
+_ENTRY_TAIL = re.compile(rb',"sha256":"([0-9a-f]{64})"\}\n\Z')
+_TAIL_BYTES = 78
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not a JSON value")  # NaN/Infinity: canonical_json refuses them
+
+
+def _stored_payload(key: str, data: bytes) -> tuple[bytes, str] | None:
+    """``(payload bytes, entry hash)`` when ``data`` has exactly the layout :meth:`Cache.store`
+    writes for ``key`` and the hash matches the payload bytes as stored; else ``None`` (the
+    full check then decides, and says why)."""
+    prefix = ('{"key":' + json.dumps(key) + ',"payload":').encode("utf-8")
+    if len(data) <= len(prefix) + _TAIL_BYTES or not data.startswith(prefix):
+        return None
+    m = _ENTRY_TAIL.match(data, len(data) - _TAIL_BYTES)
+    if m is None:
+        return None
+    text = data[len(prefix):len(data) - _TAIL_BYTES]
+    digest = hashlib.sha256(key.encode("utf-8") + b"\0" + text).hexdigest()
+    return (text, digest) if digest == m.group(1).decode("ascii") else None
 
 
 def _reason(exc: OSError) -> str:
@@ -176,6 +214,9 @@ class Cache:
         self.hits = 0
         self.misses = 0
         self.rejected = 0
+        #: key -> entry hash of every entry loaded or stored by this cache (the warm build's
+        #: record of which results a report was made from).
+        self.hashes: dict[str, str] = {}
 
     def path(self, key: str) -> Path:
         return self.directory / f"{key}.json"
@@ -201,6 +242,19 @@ class Cache:
         self.hits += 1
         return payload
 
+    def probe(self, key: str) -> str | None:
+        """The entry hash of ``key``'s entry if it is there with the layout :meth:`store`
+        writes and a matching hash, else ``None``; nothing decoded, counted or warned (what
+        :meth:`load` would do with the entry is left to it)."""
+        if not self.read:
+            return None
+        try:
+            data = read_regular_file(self.path(key), MAX_ENTRY_BYTES)
+        except OSError:
+            return None
+        found = _stored_payload(key, data)
+        return None if found is None else found[1]
+
     def _verified(self, key: str, check) -> tuple[Any, str | None]:
         """``(payload, None)``, or ``(None, reason)`` (``""``: simply absent)."""
         path = self.path(key)
@@ -219,6 +273,18 @@ class Cache:
             self.warn(f"read:{exc.errno}", f"cache entry {path} cannot be read "
                       f"({_reason(exc)}): ignored, recomputed")
             return None, ""
+        stored = _stored_payload(key, data)
+        if stored is not None:
+            try:
+                payload = json.loads(stored[0], parse_constant=_no_constant)
+            except ValueError:
+                pass  # the full check says why
+            else:
+                problem = check(payload) if check is not None else None
+                if problem is not None:
+                    return None, f"has an invalid payload ({problem})"
+                self.hashes[key] = stored[1]
+                return payload, None
         try:
             entry = json.loads(data.decode("utf-8"))
         except (UnicodeDecodeError, ValueError):
@@ -236,13 +302,15 @@ class Cache:
         problem = check(entry["payload"]) if check is not None else None
         if problem is not None:
             return None, f"has an invalid payload ({problem})"
+        self.hashes[key] = entry["sha256"]
         return entry["payload"], None
 
     def store(self, key: str, payload: Any) -> bool:
         """Write the entry for ``key``; on failure one warning and ``False`` (nothing raised)."""
         text = canonical_json(payload)
-        entry = ('{"key":' + json.dumps(key) + ',"payload":' + text + ',"sha256":"'
-                 + entry_hash(key, text) + '"}\n')
+        digest = entry_hash(key, text)
+        entry = ('{"key":' + json.dumps(key) + ',"payload":' + text + ',"sha256":"' + digest
+                 + '"}\n')
         path = self.path(key)
         if len(entry.encode("utf-8")) > MAX_ENTRY_BYTES:
             self.warn(str(path), f"cache entry {path} would exceed {MAX_ENTRY_BYTES} "
@@ -250,6 +318,7 @@ class Cache:
             return False
         try:
             atomic_write_text(path, entry)
+            self.hashes[key] = digest
             return True
         except OSError as exc:
             if {str(path), "folder"} & self.warn.tags:  # already said why

@@ -38,6 +38,31 @@ previous report (the ledger then holds only ch3's claims; the pages say so).  Me
 builds into an older full report would mix results of different sources, so we do not.
 
 The build folder is ``$PIDKIT_BUILD_DIR`` if set, else ``build/`` beside ``pyproject.toml``.
+
+Warm builds (nothing to recompute) do as little as the inputs allow:
+
+- the registry of the studies (keys, titles, settings, modules) is kept in the cache under the
+  source digest and the library versions (:func:`known_registry`): the study modules (SciPy,
+  SymPy, python-control) are imported only when a study has to run;
+- a cache entry is verified on its bytes as stored, never re-encoded (:mod:`reports.cache`);
+- the report folder holds ``.pidkit-manifest.json``: the fingerprint of everything the report
+  is made from (:func:`report_inputs`: chapters, source digest, library versions, git state,
+  the text of the renderer -- every file of ``reports/`` outside ``reports/studies`` --, the
+  claims files, the catalogue, and per study its key, cache key, entry hash, title, module and
+  function) and the sha256 of every file.  A build whose fingerprint equals the manifest's and
+  whose report files still have their recorded hashes leaves the report as it is (nothing
+  rendered, nothing written; ``unchanged`` in the result).  Rendering is deterministic, so that
+  report is the one the build would write;
+- otherwise the report is written into the temporary folder as before, and every file whose
+  bytes (and mode) equal the previous report's file at the same path is replaced by a hard link
+  to it (:func:`keep_unchanged`): an unchanged page, table or figure keeps its inode and mtime,
+  and the swap still replaces the report folder as a whole.
+
+Per-study wall times (this build's, and for a cached result the time of the run that computed
+it) are in the result (``timings``), printed by ``pidkit build`` and written to
+``<build folder>/timings.json`` (:func:`reports.provenance.write_timings`) -- outside the report
+folder, whose files are byte-reproducible while times are not.  With ``progress=True`` a tqdm
+bar on a terminal (stderr), else one plain line per finished study (CI logs).
 """
 
 from __future__ import annotations
@@ -45,8 +70,10 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import copy
+import dataclasses
 import errno
 import fcntl
+import hashlib
 import importlib
 import json
 import os
@@ -55,31 +82,44 @@ import pkgutil
 import re
 import secrets
 import shutil
+import stat
 import sys
 import tempfile
 import time
 import traceback
 from dataclasses import dataclass, field
+from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from derive import codegen
+from derive._lazy import LazyModule
 from derive.errors import InputError
 from reports import catalogue as catalogue_mod
 from reports import claims as claims_mod
-from reports import figures, ledger, provenance, render
+from reports import provenance
 from reports.cache import (
     FORMAT,
     ROOT,
     Cache,
     Warnings,
     canonical_json,
+    entry_hash,
     library_versions,
     sha256_text,
     source_digest,
-    study_key,
+    study_key_json,
 )
 from reports.claims import ClaimsError
-from reports.study import ARTIFACT_STATUSES, REGISTRY, StudyOutput, StudySpec, jsonable
+
+if TYPE_CHECKING:
+    from reports.study import StudySpec
+
+# Imported on first use: a warm build that finds nothing changed needs none of them.
+figures = LazyModule("reports.figures", globals())  # matplotlib
+ledger = LazyModule("reports.ledger", globals())
+render = LazyModule("reports.render", globals())  # jinja2
+study_mod = LazyModule("reports.study", globals(), "study_mod")  # numpy
 
 REPORT = "report"
 TMP_PREFIX = ".report-tmp-"
@@ -119,6 +159,7 @@ class StudyRun:
     traceback: str = ""
     cached: bool = False
     seconds: float = 0.0
+    function: str = ""  # the study function's name (the report links to its source)
 
 
 @dataclass
@@ -134,6 +175,11 @@ class BuildResult:
     figure_cache_hits: int = 0
     wall_time: float = 0.0
     warnings: list[str] = field(default_factory=list)
+    #: per study: {"study", "cached", "seconds" (this build), "computed_seconds" (the run that
+    #: computed the result in use; None when unknown)} -- not reproducible, never in the report
+    timings: list[dict] = field(default_factory=list)
+    #: True when the report was left as it was (its inputs had not changed)
+    unchanged: bool = False
 
     def to_dict(self) -> dict:
         return {
@@ -148,6 +194,8 @@ class BuildResult:
             "figure_cache_hits": self.figure_cache_hits,
             "wall_time": round(self.wall_time, 3),
             "warnings": list(self.warnings),
+            "unchanged": self.unchanged,
+            "timings": [dict(t) for t in self.timings],
         }
 
 
@@ -182,7 +230,7 @@ def discover() -> tuple[dict[str, list[StudySpec]], list[tuple[str, str | None, 
         except Exception as exc:
             failures.append((name, chapter_of_module(info.name), _describe(exc),
                              traceback.format_exc()))
-    return REGISTRY, failures
+    return study_mod.REGISTRY, failures
 
 
 def select_chapters(requested, registry, claims_dir, entries,
@@ -239,9 +287,9 @@ def execute(func, settings: dict) -> tuple[dict | None, str | None, str, float]:
     t0 = time.perf_counter()
     try:
         out = func(copy.deepcopy(settings))
-        if not isinstance(out, StudyOutput):
+        if not isinstance(out, study_mod.StudyOutput):
             raise TypeError(f"the study returned {type(out).__name__}, not StudyOutput")
-        payload = json.loads(canonical_json(jsonable(out.to_dict())))
+        payload = json.loads(canonical_json(study_mod.jsonable(out.to_dict())))
         return payload, None, "", time.perf_counter() - t0
     except Exception as exc:
         return None, _describe(exc), traceback.format_exc(), time.perf_counter() - t0
@@ -266,7 +314,7 @@ _ITEM_FIELDS = {
     "tables": {"id": str, "title": str, "columns": list, "rows": list, "notes": str},
     "figures": {"id": str, "title": str, "panels": list, "layout": list, "note": str},
     "artifacts": {"id": str, "status": str, "reason": str},
-    "sections": {"title": str, "html": str},
+    "sections": {"title": str, "blocks": list},
 }
 
 
@@ -304,7 +352,7 @@ def payload_problem(payload) -> str | None:
                 return f"tables[{i}]: a row is not a list"
             if part == "figures" and not all(isinstance(p, dict) for p in item["panels"]):
                 return f"figures[{i}]: a panel is not an object"
-            if part == "artifacts" and item["status"] not in ARTIFACT_STATUSES:
+            if part == "artifacts" and item["status"] not in study_mod.ARTIFACT_STATUSES:
                 return f"artifacts[{i}]: unknown status {item['status']!r}"
     if not any(payload.values()):
         return "empty"
@@ -333,19 +381,24 @@ def _picklable(func) -> bool:
 
 def run_studies(specs: list[StudySpec], cache: Cache, *, jobs: int = 1, sources: str,
                 versions: dict, progress: bool = False) -> list[StudyRun]:
-    """Every study's result (from the cache when a verified entry exists), in ``specs`` order."""
+    """Every study's result (from the cache when a verified entry exists), in ``specs`` order.
+
+    ``progress``: a tqdm bar on stderr when it is a terminal, else one plain line per computed
+    study (:class:`Progress`); each run's ``seconds`` is the time it took here (the load for a
+    cached result)."""
     runs = [StudyRun(key=s.key, chapter=s.chapter, name=s.name, title=s.title, module=s.module,
-                     settings=jsonable(s.settings),
-                     cache_key=study_key(s.key, s.settings, sources, versions)) for s in specs]
+                     settings=study_mod.jsonable(s.settings),
+                     function=getattr(s.func, "__name__", "")) for s in specs]
     todo = []
     for run, spec in zip(runs, specs, strict=True):
+        t0 = time.perf_counter()
+        run.cache_key = study_key_json(run.key, run.settings, sources, versions)
         payload = cache.load(run.cache_key, check=payload_problem)
         if payload is not None:
             run.output, run.cached = payload, True
+            run.seconds = time.perf_counter() - t0
         else:
             todo.append((run, spec))
-    from tqdm import tqdm
-
     pool, futures, local = None, {}, todo
     if jobs > 1 and len(todo) > 1:
         # submit before the progress bar exists: the workers fork without its monitor thread
@@ -356,13 +409,12 @@ def run_studies(specs: list[StudySpec], cache: Cache, *, jobs: int = 1, sources:
         for run, spec in todo:
             if id(run) not in in_process:
                 futures[pool.submit(execute, spec.func, spec.settings)] = run
-    bar = tqdm(total=len(runs), initial=len(runs) - len(todo), desc="pidkit build",
-               unit="study", file=sys.stderr, disable=None if progress else True, leave=False)
+    bar = Progress(len(runs), len(runs) - len(todo), progress and bool(todo))
     try:
         for run, spec in local:
-            bar.set_postfix_str(run.key)
+            bar.start(run.key)
             _finish(run, execute(spec.func, spec.settings), cache)
-            bar.update()
+            bar.done(run)
         for fut in cf.as_completed(futures):
             run = futures[fut]
             try:
@@ -370,13 +422,53 @@ def run_studies(specs: list[StudySpec], cache: Cache, *, jobs: int = 1, sources:
             except Exception as exc:  # the worker process died
                 result = (None, _describe(exc), "", 0.0)
             _finish(run, result, cache)
-            bar.set_postfix_str(run.key)
-            bar.update()
+            bar.done(run)
     finally:
         bar.close()
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
     return runs
+
+
+class Progress:
+    """The progress of ``pidkit build``'s studies on stderr: a tqdm bar (study names and
+    times) when stderr is a terminal, else one plain line per finished study (CI logs:
+    ``pidkit build: [3/19] ch3/examples 12.3 s``); nothing when ``enabled`` is false."""
+
+    def __init__(self, total: int, done: int, enabled: bool):
+        self.total, self.count = total, done
+        self.enabled = enabled
+        self.bar = None
+        if enabled and _isatty(sys.stderr):
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, initial=done, desc="pidkit build", unit="study",
+                            file=sys.stderr, leave=False, dynamic_ncols=True)
+
+    def start(self, key: str) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"{key} ...")
+
+    def done(self, run: StudyRun) -> None:
+        self.count += 1
+        what = f"{run.key} {run.seconds:.1f} s" + (" (crashed)" if run.error else "")
+        if self.bar is not None:
+            self.bar.set_postfix_str(what)
+            self.bar.update()
+        elif self.enabled:
+            sys.stderr.write(f"pidkit build: [{self.count}/{self.total}] {what}\n")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _isatty(stream) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False
 
 
 def _finish(run: StudyRun, result, cache: Cache) -> None:
@@ -633,24 +725,33 @@ def build(
     ``root`` (the source tree hashed into the cache keys and asked for its git commit; default
     the repository) exist so tests can build fake studies into a temporary folder.
     Raises :class:`~derive.errors.InputError` (bad chapter, invalid claims, inconsistent study
-    results) before touching the previous report.
+    results) before touching the previous report.  A build whose inputs have not changed since
+    the report was written leaves it as it is (module docstring; ``use_cache=False`` always
+    rebuilds).
     """
     t0 = time.perf_counter()
     if jobs < 1:
         raise InputError(f"jobs must be >= 1, not {jobs}")
     root = Path(root) if root is not None else repo_root()
     entries_all = catalogue if catalogue is not None else catalogue_mod.load()
+    sources = source_digest(root)
+    versions = library_versions()
     failures: list = []
+    discovered = remembered = registry is None
     if registry is None:
-        registry, failures = discover()
+        registry = known_registry(out, sources, versions) if use_cache else None
+        remembered = registry is not None
+        if registry is None:
+            registry, failures = discover()
     chosen, partial = select_chapters(chapters, registry, claims_dir, entries_all,
                                       extra=[f[1] for f in failures])
-    claims = claims_mod.load_chapters(chosen, claims_dir)
     build = prepare_output(out)
     try:
-        return _locked_build(build, t0=t0, chosen=chosen, partial=partial, claims=claims,
-                             registry=registry, failures=failures, entries_all=entries_all,
-                             jobs=jobs, use_cache=use_cache, root=root, progress=progress)
+        return _locked_build(build, t0=t0, requested=chapters, chosen=chosen, partial=partial,
+                             claims_dir=claims_dir, registry=registry, discovered=discovered,
+                             remembered=remembered, failures=failures,
+                             entries_all=entries_all, jobs=jobs, use_cache=use_cache, root=root,
+                             progress=progress, sources=sources, versions=versions)
     except OSError as exc:
         err = output_error(build, exc)
         if err is None:
@@ -660,41 +761,84 @@ def build(
 
 def _warnings() -> Warnings:
     """Cache warnings on stderr, above the progress bar when there is one."""
-    from tqdm import tqdm
 
-    return Warnings(lambda line: tqdm.write(line, file=sys.stderr))
+    def emit(line: str) -> None:
+        if "tqdm" in sys.modules:  # a bar may be showing: print above it
+            sys.modules["tqdm"].tqdm.write(line, file=sys.stderr)
+        else:
+            sys.stderr.write(line + "\n")
+
+    return Warnings(emit)
 
 
-def _locked_build(build: Path, *, t0, chosen, partial, claims, registry, failures, entries_all,
-                  jobs, use_cache, root, progress) -> BuildResult:
+def _locked_build(build: Path, *, t0, requested, chosen, partial, claims_dir, registry,
+                  discovered, remembered, failures, entries_all, jobs, use_cache, root, progress,
+                  sources, versions) -> BuildResult:
     with _Lock(build):
         recover(build)
-        tmp = report_tmp(build)  # first write: an unwritable folder fails before the studies
-        try:
-            with codegen.use_gen_dir(build / "gen"):
-                warn = _warnings()
-                cache = Cache(build / "cache", read=use_cache, warn=warn)
-                fig_cache = Cache(build / "cache", read=use_cache, warn=warn)
-                result = _build_into(tmp, build, chosen=chosen, partial=partial,
-                                     claims=claims, registry=registry, failures=failures,
-                                     entries_all=entries_all, jobs=jobs, cache=cache,
-                                     fig_cache=fig_cache, root=root, progress=progress)
-            swap_in(tmp, build)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise
+        warn = _warnings()
+        cache = Cache(build / "cache", read=use_cache, warn=warn)
+        specs = _ordered_specs(registry, chosen)
+        # read before anything is rendered: a file edited during the build can only make the
+        # next build do more, never reuse a report made from older files
+        static = static_inputs(chosen=chosen, partial=partial, sources=sources,
+                               claims_dir=claims_dir, entries_all=entries_all, root=root)
+        result = None
+        if use_cache and not failures:
+            result = reuse_report(build, specs, cache, static=static, sources=sources,
+                                  versions=versions)
+        if result is None:
+            if remembered:  # something is to be done: the study functions are needed
+                registry, failures = discover()
+                chosen, partial = select_chapters(requested, registry, claims_dir, entries_all,
+                                                  extra=[f[1] for f in failures])
+                specs = _ordered_specs(registry, chosen)
+                static = static_inputs(chosen=chosen, partial=partial, sources=sources,
+                                       claims_dir=claims_dir, entries_all=entries_all,
+                                       root=root)
+            result = _write_report(build, specs=specs, chosen=chosen, partial=partial,
+                                   claims_dir=claims_dir, failures=failures,
+                                   entries_all=entries_all, jobs=jobs, cache=cache, warn=warn,
+                                   use_cache=use_cache, root=root, progress=progress,
+                                   sources=sources, versions=versions, static=static)
+        if discovered and not failures and not (remembered and result.unchanged):
+            remember_registry(build, registry, sources, versions)
     result.warnings = list(warn.messages)
     result.wall_time = time.perf_counter() - t0
+    provenance.write_timings(build, result.timings, result.wall_time, result.unchanged)
     return result
 
 
-def _build_into(tmp: Path, build: Path, *, chosen, partial, claims, registry, failures,
-                entries_all, jobs, cache, fig_cache, root, progress) -> BuildResult:
-    """Run the studies and write the whole report into ``tmp``."""
-    versions = library_versions()
-    sources = source_digest(root)
-    specs = [s for ch in chosen
-             for s in sorted(registry.get(ch, []), key=lambda sp: section_key(sp.title))]
+def _write_report(build: Path, *, specs, chosen, partial, claims_dir, failures, entries_all, jobs,
+                  cache, warn, use_cache, root, progress, sources, versions,
+                  static) -> BuildResult:
+    claims = claims_mod.load_chapters(chosen, claims_dir)
+    tmp = report_tmp(build)  # first write: an unwritable folder fails before the studies
+    try:
+        with codegen.use_gen_dir(build / "gen"):
+            fig_cache = Cache(build / "cache", read=use_cache, warn=warn)
+            result = _build_into(tmp, build, specs=specs, chosen=chosen, partial=partial,
+                                 claims=claims, failures=failures, entries_all=entries_all,
+                                 jobs=jobs, cache=cache, fig_cache=fig_cache, root=root,
+                                 progress=progress, sources=sources, versions=versions,
+                                 static=static)
+        swap_in(tmp, build)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return result
+
+
+def _ordered_specs(registry, chosen) -> list:
+    return [s for ch in chosen
+            for s in sorted(registry.get(ch, []), key=lambda sp: section_key(sp.title))]
+
+
+def _build_into(tmp: Path, build: Path, *, specs, chosen, partial, claims, failures,
+                entries_all, jobs, cache, fig_cache, root, progress, sources, versions,
+                static) -> BuildResult:
+    """Run the studies and write the whole report into ``tmp`` (files unchanged since the
+    previous report are hard links to its files: :func:`keep_unchanged`)."""
     runs = run_studies(specs, cache, jobs=jobs, sources=sources, versions=versions,
                        progress=progress)
     for module, ch, error, tb in failures:
@@ -714,17 +858,279 @@ def _build_into(tmp: Path, build: Path, *, chosen, partial, claims, registry, fa
                        "settings": r.settings, "status": "crashed" if r.error else "ok"}
                for r in runs}
     doc = ledger.document(claim_entries, artifacts,
-                          provenance.provenance(chosen, partial, sources, studies, root))
+                          provenance.provenance(chosen, partial, sources, studies, root,
+                                                git=static["git"]))
     summary = ledger.summary(doc)
     render.write_report(tmp, doc=doc, runs=runs, entries=entries, summary=summary,
                         chapters=chosen, claim_chapters={c.id: c.chapter for c in claims},
                         svg=_figure_svg(fig_cache, versions))
+    n_figures = sum(len((r.output or {}).get("figures", [])) for r in runs)
+    files = keep_unchanged(tmp, build / REPORT)
+    inputs = report_inputs(static, runs, [_entry_hash(r, cache) for r in runs])
+    write_manifest(tmp, inputs, files, {"summary": summary, "figures": n_figures})
+    _link_if_same(tmp / MANIFEST, build / REPORT / MANIFEST)
     return BuildResult(
         report_dir=build / REPORT, chapters=chosen, partial=partial, summary=summary,
         crashed=[{"study": r.key, "error": r.error} for r in runs if r.error],
         studies=len(runs), cache_hits=cache.hits, cache_misses=cache.misses,
         figure_cache_hits=fig_cache.hits,
+        timings=provenance.timings(runs, provenance.read_timings(build)),
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# warm builds: the remembered registry, the report manifest, unchanged files
+
+#: Format of the remembered registry and of the report manifest (part of their keys).
+WARM_FORMAT = 1
+MANIFEST = ".pidkit-manifest.json"
+
+
+@dataclass(frozen=True)
+class StudyRecord:
+    """A registered study as :func:`known_registry` keeps it: what the report and the cache key
+    need, without the function (its module is imported only to run it)."""
+
+    chapter: str
+    name: str
+    title: str
+    module: str
+    function: str
+    settings: dict
+
+    @property
+    def key(self) -> str:
+        return f"{self.chapter}/{self.name}"
+
+
+def _registry_key(sources: str, versions: dict) -> str:
+    return sha256_text(canonical_json({"format": FORMAT, "registry": WARM_FORMAT,
+                                       "sources": sources, "versions": versions}))
+
+
+_RECORD_FIELDS = {f.name: (dict if f.name == "settings" else str)
+                  for f in dataclasses.fields(StudyRecord)}
+
+
+def _registry_problem(payload) -> str | None:
+    if not isinstance(payload, dict) or set(payload) != {"studies"}:
+        return "not a registry"
+    if not isinstance(payload["studies"], list) or not payload["studies"]:
+        return "no studies"
+    for rec in payload["studies"]:
+        why = _kinds(rec, _RECORD_FIELDS)
+        if why or set(rec) != set(_RECORD_FIELDS):
+            return why or "unexpected fields"
+    return None
+
+
+def _quiet_cache(build: Path) -> Cache:
+    return Cache(build / "cache", warn=Warnings(lambda line: None))
+
+
+def known_registry(out, sources: str, versions: dict) -> dict[str, list[StudyRecord]] | None:
+    """The registry :func:`discover` found for these sources and library versions, from the
+    build folder's cache (:func:`remember_registry`), or ``None``.  The registry is a function
+    of the study modules and what they import -- the sources the digest covers -- and of the
+    libraries, exactly as a study's cached result is."""
+    if out is not None and os.fspath(out) == "":
+        return None
+    folder = build_dir(out)
+    if not (folder / "cache").is_dir():
+        return None
+    payload = _quiet_cache(folder).load(_registry_key(sources, versions),
+                                        check=_registry_problem)
+    if payload is None:
+        return None
+    registry: dict[str, list[StudyRecord]] = {}
+    for rec in payload["studies"]:
+        registry.setdefault(rec["chapter"], []).append(StudyRecord(**rec))
+    return registry
+
+
+def remember_registry(build: Path, registry: dict, sources: str, versions: dict) -> None:
+    """Keep the discovered ``registry`` for :func:`known_registry` (a build without import
+    failures only; a cache that cannot be written just means the next build discovers)."""
+    records = [{"chapter": s.chapter, "name": s.name, "title": s.title, "module": s.module,
+                "function": getattr(s.func, "__name__", ""),
+                "settings": study_mod.jsonable(s.settings)}
+               for specs in registry.values() for s in specs if hasattr(s, "func")]
+    if records:
+        _quiet_cache(build).store(_registry_key(sources, versions), {"studies": records})
+
+
+def _renderer_digest() -> str:
+    """sha256 over every file of ``reports/`` outside ``reports/studies`` (code, templates,
+    static files, data, the default claims): what turns study results into the report."""
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for p in sorted(here.rglob("*"), key=lambda q: q.relative_to(here).as_posix()):
+        rel = p.relative_to(here).as_posix()
+        if "__pycache__" in p.parts or rel.startswith("studies/") or not p.is_file():
+            continue
+        h.update(rel.encode("utf-8") + b"\0" + hashlib.sha256(p.read_bytes()).digest())
+    return h.hexdigest()
+
+
+def _version(name: str) -> str:
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return "absent"
+
+
+def static_inputs(*, chosen, partial, sources, claims_dir, entries_all, root) -> dict:
+    """What the report is made from besides the studies' results (see :func:`report_inputs`);
+    ``git`` is also the ledger's provenance (one ``git`` call per build, and the two agree)."""
+    claims = claims_mod.claim_files(claims_dir)
+    return {
+        "format": WARM_FORMAT,
+        "chapters": list(chosen),
+        "partial": bool(partial),
+        "sources": sources,
+        "versions": {**provenance.versions(), "markupsafe": _version("markupsafe")},
+        "git": provenance.git_state(root),
+        "renderer": _renderer_digest(),
+        "claims": {ch: hashlib.sha256(p.read_bytes()).hexdigest() for ch, p in claims.items()},
+        "catalogue": sha256_text(canonical_json([dataclasses.astuple(e) for e in entries_all])),
+    }
+
+
+def report_inputs(static: dict, runs, entry_hashes) -> str:
+    """The fingerprint (sha256) of everything the report folder is made from:
+    :func:`static_inputs` (chapters, the source digest, the library versions of the ledger and
+    of the renderer -- jinja2, markupsafe, matplotlib --, the git state, the renderer's files
+    (:func:`_renderer_digest`), the claims files, the catalogue) and per study its key, cache
+    key, cache entry hash (``None`` when it has no entry: such a fingerprint is never matched),
+    title, module and function."""
+    return sha256_text(canonical_json({
+        **static,
+        "studies": [[r.key, r.cache_key, h, r.title, r.module, r.function]
+                    for r, h in zip(runs, entry_hashes, strict=True)],
+    }))
+
+
+def _entry_hash(run: StudyRun, cache: Cache) -> str | None:
+    """The cache entry hash of ``run``'s result -- what the cache recorded, else (the entry
+    could not be written) computed from the result, so the manifest does not depend on the
+    state of the cache; ``None`` for a study without a result."""
+    if run.output is None or not run.cache_key:
+        return None
+    found = cache.hashes.get(run.cache_key)
+    return found if found is not None else entry_hash(run.cache_key, canonical_json(run.output))
+
+
+def _file_hashes(folder: Path) -> dict[str, str] | None:
+    """{relative path: sha256} of the regular files under ``folder`` but the manifest, or
+    ``None`` when it holds anything else (a symlink, a special file)."""
+    out = {}
+    for p in sorted(folder.rglob("*")):
+        st = p.lstat()
+        if stat.S_ISDIR(st.st_mode):
+            continue
+        if not stat.S_ISREG(st.st_mode):
+            return None
+        rel = p.relative_to(folder).as_posix()
+        if rel != MANIFEST:
+            out[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+def write_manifest(folder: Path, inputs: str, files: dict, result: dict) -> None:
+    """``folder/.pidkit-manifest.json``: the inputs' fingerprint, the file hashes and the
+    (reproducible) summary of the build that wrote the report."""
+    text = json.dumps({"format": WARM_FORMAT, "inputs": inputs, "files": files,
+                       "result": result}, sort_keys=True, indent=1, ensure_ascii=False)
+    (folder / MANIFEST).write_text(text + "\n", encoding="utf-8")
+
+
+def _read_manifest(report: Path) -> dict | None:
+    try:
+        data = json.loads(codegen.read_regular_file(report / MANIFEST, 64 << 20))
+    except (OSError, ValueError):
+        return None
+    if (not isinstance(data, dict) or data.get("format") != WARM_FORMAT
+            or set(data) != {"format", "inputs", "files", "result"}
+            or not isinstance(data["files"], dict) or not isinstance(data["result"], dict)
+            or not isinstance(data["result"].get("summary"), dict)):
+        return None
+    return data
+
+
+def reuse_report(build: Path, specs, cache: Cache, *, static: dict, sources: str,
+                 versions: dict) -> BuildResult | None:
+    """The result of a build that leaves the report as it is, or ``None`` (something to do).
+
+    The report is reused when every study has a verified cache entry (:meth:`Cache.probe`),
+    the fingerprint of the inputs (:func:`report_inputs`) equals the manifest's, and every file
+    of the report still has its recorded hash (nothing edited, added or removed)."""
+    report = build / REPORT
+    manifest = _read_manifest(report)
+    if manifest is None:
+        return None
+    runs, hashes = [], []
+    for s in specs:
+        t0 = time.perf_counter()
+        settings = s.settings if isinstance(s, StudyRecord) else study_mod.jsonable(s.settings)
+        run = StudyRun(key=s.key, chapter=s.chapter, name=s.name, title=s.title,
+                       module=s.module, settings=settings, cached=True,
+                       function=s.function if isinstance(s, StudyRecord)
+                       else getattr(s.func, "__name__", ""),
+                       cache_key=study_key_json(s.key, settings, sources, versions))
+        h = cache.probe(run.cache_key)
+        if h is None:
+            return None
+        run.seconds = time.perf_counter() - t0
+        runs.append(run)
+        hashes.append(h)
+    inputs = report_inputs(static, runs, hashes)
+    if inputs != manifest["inputs"] or _file_hashes(report) != manifest["files"]:
+        return None
+    cache.hits += len(runs)
+    cache.hashes.update({r.cache_key: h for r, h in zip(runs, hashes, strict=True)})
+    result = manifest["result"]
+    return BuildResult(
+        report_dir=report, chapters=list(static["chapters"]), partial=static["partial"],
+        summary=result["summary"],
+        studies=len(runs), cache_hits=len(runs), figure_cache_hits=int(result.get("figures", 0)),
+        timings=provenance.timings(runs, provenance.read_timings(build)), unchanged=True)
+
+
+def keep_unchanged(tmp: Path, old: Path) -> dict[str, str]:
+    """Hash every file of the new report in ``tmp``; a file whose bytes and mode equal the
+    previous report's file at the same path (``old``) is replaced by a hard link to that file,
+    so an unchanged page, table or figure keeps its inode and mtime (the previous report is
+    only read; where hard links are refused the new file stays).  {relative path: sha256}."""
+    files = {}
+    for p in sorted(tmp.rglob("*")):
+        st = p.lstat()
+        if not stat.S_ISREG(st.st_mode):
+            continue
+        rel = p.relative_to(tmp).as_posix()
+        data = p.read_bytes()
+        files[rel] = hashlib.sha256(data).hexdigest()
+        _link_if_same(p, old / rel, data)
+    return files
+
+
+def _link_if_same(new: Path, old: Path, data: bytes | None = None) -> None:
+    """Replace the file ``new`` by a hard link to ``old`` when ``old`` is a regular file with
+    the same bytes and mode (``data``: ``new``'s bytes, if read already)."""
+    try:
+        st, st_old = new.lstat(), old.lstat()
+    except OSError:
+        return
+    if (not stat.S_ISREG(st_old.st_mode) or st_old.st_size != st.st_size
+            or stat.S_IMODE(st_old.st_mode) != stat.S_IMODE(st.st_mode)
+            or old.read_bytes() != (new.read_bytes() if data is None else data)):
+        return
+    link = new.with_name(f".{new.name}.{secrets.token_hex(4)}.link")
+    try:
+        os.link(old, link)
+        os.replace(link, new)
+    except OSError:
+        with contextlib.suppress(OSError):
+            link.unlink()
 
 
 def read_ledger(out: str | Path | None = None) -> dict:

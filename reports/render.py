@@ -2,18 +2,24 @@
 
 Layout of a report folder (``build/report/``)::
 
-    index.html  ch2.html ch3.html ...  ledger.html  provenance.html  style.css  ledger.json
-    tables/table-3.1.csv  tables/table-3.1.tex  figures/figure-3.1.svg
+    index.html  ch2.html ch3.html ...  ledger.html  errata.html  provenance.html  style.css
+    ledger.json  tables/table-3.1.csv  tables/table-3.1.tex  figures/figure-3.1.svg  static/
 
-Claim cells (``{"claim": id}``) of a study table show printed | regenerated | (corrected) | status
-side by side.  HTML, CSV and LaTeX give the regenerated values in the units *as printed*
-(``regenerated / scale``) so they can be read against the printed column; ``ledger.json`` keeps
-the value as computed together with the scale.  CSV numbers are written at ``repr`` precision;
-HTML and LaTeX show 6 significant digits.
+Claim cells (``{"claim": id}``) of a study table show printed | regenerated | (corrected), the
+verdict badge (linked to its glossary entry on the index), the size of the difference beside the
+tolerance (:mod:`reports.difference`, colour-coded by band) and, for a claim that is not plainly
+reproduced, a footnote marker; the diagnoses are numbered footnotes under the table (one per
+distinct text).  Each cell links to the claim's ledger row (:func:`reports.anchors.claim_anchor`).
+HTML, CSV and LaTeX give the regenerated values in the units *as printed* (``regenerated /
+scale``) so they can be read against the printed column; ``ledger.json`` keeps the value as
+computed together with the scale.  CSV numbers are written at ``repr`` precision; HTML and LaTeX
+show 6 significant digits.  A formula cell (:func:`reports.content.math`) is LaTeX rendered by the
+vendored KaTeX on the page, its full plain text in CSV and its LaTeX in the ``.tex`` file.
 
-All text is escaped (Jinja autoescape); the ``html`` of study sections is trusted (written by the
-studies, e.g. derived formulas) and inserted as is.  Nothing here reads a clock: the same inputs
-give the same bytes.
+The pages themselves (index, chapters, errata, provenance) are :mod:`reports.pages`; the ledger
+page :mod:`reports.ledger_page`.  All HTML comes from the templates with autoescape: study output
+(section blocks, table cells, titles) is data, rendered as text (:mod:`reports.content`); no
+module builds markup.  Nothing here reads a clock: the same inputs give the same bytes.
 """
 
 from __future__ import annotations
@@ -30,13 +36,17 @@ from pathlib import Path
 from typing import Any
 
 import jinja2
-from markupsafe import Markup
 
+from reports import content
+from reports.anchors import claim_anchor
 from reports.catalogue import Entry
-from reports.claims import BASES
+from reports.difference import difference
 from reports.ledger import REPRODUCED, STATUSES, VERDICTS, dumps, verdict
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
+
+#: A formula longer than this (characters of LaTeX) is shown in a scrolling box.
+LONG_FORMULA = 160
 
 
 def slug(artifact_id: str) -> str:
@@ -45,6 +55,11 @@ def slug(artifact_id: str) -> str:
     if not s:
         raise ValueError(f"no file name can be made from the id {artifact_id!r}")
     return s
+
+
+def html_id(text: str) -> str:
+    """A readable HTML id: lowercase, runs of other characters as ``-`` (``"x"`` if empty)."""
+    return re.sub(r"[^a-z0-9._]+", "-", text.lower()).strip("-._") or "x"
 
 
 def table_files(table_id: str) -> list[str]:
@@ -76,6 +91,39 @@ def planned_files(runs) -> dict[str, list[str]]:
 
 #: a catalogue id at the start of a table/figure id: "Table 6.6", "Figure B.1"
 _ARTIFACT_PREFIX = re.compile(r"(Table|Figure) [A-Z0-9]+\.\d+(?=\s|$)")
+
+
+def artifact_of(ident: str) -> str:
+    """The catalogue id a table/figure id belongs to (``"Table 6.6 area 1"`` -> ``"Table 6.6"``),
+    else the id itself."""
+    m = _ARTIFACT_PREFIX.match(ident)
+    return m.group(0) if m else ident
+
+
+#: Plain-text stand-ins of the few TeX commands of printed captions (``$\\pm 50\\%$``), for the
+#: text a formula shows until KaTeX renders it.
+_TEX_TEXT = {r"\pm": "±", r"\times": "×", r"\Delta": "Δ", r"\%": "%", r"\,": " ",
+             r"\mathrm": "", r"\text": ""}
+
+
+def with_tex(text: str) -> list:
+    """A text with ``$...$`` LaTeX in it (the thesis catalogue's captions) as inline parts: the
+    text between as strings, each ``$...$`` a :func:`math` part (its plain text a readable
+    stand-in)."""
+    out: list = []
+    for i, piece in enumerate(re.split(r"(?<!\\)\$", str(text))):
+        if i % 2 == 0:
+            if piece:
+                out.append(piece)
+            continue
+        plain_text = piece
+        for cmd, rep in _TEX_TEXT.items():
+            plain_text = plain_text.replace(cmd, rep)
+        plain_text = re.sub(r"[{}]", "", plain_text).strip()
+        out.append({"math": piece, "text": plain_text})
+    if len(out) > 1 and text.count("$") % 2:  # an unpaired $: keep the text as it is
+        return [str(text)]
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -144,31 +192,88 @@ def _scale_text(scale: float) -> str:
 
 
 # ---------------------------------------------------------------------------------------------
-# tables
+# claim cells
+
+
+def footnote_text(c: dict) -> str:
+    """What a claim cell's footnote says, or ``""`` for a plain reproduction: the diagnosis (for
+    an undiagnosed difference, the note), and why a reproduced claim is qualified (its group)."""
+    status = c["status"]
+    group = c.get("group_status", status)
+    parts = []
+    if status != "reproduced":
+        text = (c.get("diagnosis") or "").strip()
+        if not text:
+            note = (c.get("note") or "").strip()
+            text = "No diagnosis" + (f" ({note})" if note else "") + "."
+        parts.append(text)
+    if status in REPRODUCED and group not in REPRODUCED:
+        parts.append(f"Reproduced alone, but not the other values of its computation "
+                     f"(group {c.get('group', '')}: {group}).")
+    return " ".join(parts)
+
+
+def claim_view(c: dict) -> dict:
+    """A claim as a cell: values in printed units, verdict, ledger anchor, difference and
+    tolerance texts, band, footnote text (numbered later, per table)."""
+    from reports.ledger_page import tolerance_text  # noqa: PLC0415 (it imports this module)
+
+    scale = c.get("scale", 1.0)
+    reg = in_printed_units(c["regenerated"], scale)
+    cor = in_printed_units(c["corrected"], scale)
+    v = verdict(c)
+    diff = difference(c)
+    title = c["id"] + (f" (values {_scale_text(scale)})" if scale != 1.0 else "")
+    return {"kind": "claim", "id": c["id"], "anchor": claim_anchor(c["id"]),
+            "status": c["status"], "verdict": v, "verdict_class": verdict_class(v),
+            "artifact": c["artifact"], "printed": show_printed(c["printed"]),
+            "regenerated": show(reg), "corrected": None if c["corrected"] is None else show(cor),
+            "band": diff["band"], "difference": diff["text"], "tolerance": tolerance_text(c),
+            "title": title, "note_text": footnote_text(c), "fn": None,
+            "raw": (c["printed"], reg, cor)}
+
+
+def _math_view(cell: dict) -> dict:
+    m = content.part(cell)
+    return {"kind": "math", "tex": m["math"], "text": m["text"], "raw": m["text"],
+            "long": len(m["math"]) > LONG_FORMULA}
 
 
 def _cell(cell: Any, claims: dict[str, dict]) -> dict:
     if isinstance(cell, dict) and "claim" in cell:
-        c = claims[cell["claim"]]
-        scale = c.get("scale", 1.0)
-        reg = in_printed_units(c["regenerated"], scale)
-        cor = in_printed_units(c["corrected"], scale)
-        title = f"{c['id']} ({c['status']}; basis {c.get('basis', 'computed')})"
-        if c.get("group_status", c["status"]) != c["status"]:
-            title += f"; its group {c['group']}: {c['group_status']}"
-        if scale != 1.0:
-            title += f"; values {_scale_text(scale)}"
-        if c.get("diagnosis"):
-            title += f": {c['diagnosis']}"
-        return {"kind": "claim", "id": c["id"], "status": c["status"],
-                "printed": show_printed(c["printed"]), "regenerated": show(reg),
-                "corrected": None if c["corrected"] is None else show(cor),
-                "title": title, "raw": (c["printed"], reg, cor)}
+        return claim_view(claims[cell["claim"]])
+    if content.is_math(cell):
+        return _math_view(cell)
     if isinstance(cell, dict) and "value" in cell:
         return {"kind": "value", "text": show(cell["value"]), "raw": cell["value"]}
     if isinstance(cell, str):
         return {"kind": "text", "text": cell, "raw": cell}
+    if isinstance(cell, (dict, list)):  # unknown shape (the cache is untrusted): its text
+        text = content.plain(cell)
+        return {"kind": "text", "text": text, "raw": text}
     return {"kind": "value", "text": show(cell), "raw": cell}
+
+
+def number_footnotes(rows: list[list[dict]], key: str) -> list[dict]:
+    """Give every claim cell with a footnote text its number (identical texts share one, in
+    order of first appearance); return the footnotes ``[{"n", "id", "text", "claims"}]``."""
+    notes: dict[str, dict] = {}
+    for row in rows:
+        for cell in row:
+            if cell["kind"] != "claim" or not cell["note_text"]:
+                continue
+            fn = notes.get(cell["note_text"])
+            if fn is None:
+                n = len(notes) + 1
+                fn = notes[cell["note_text"]] = {"n": n, "id": f"fn-{key}-{n}",
+                                                 "text": cell["note_text"], "claims": 0,
+                                                 "statuses": []}
+            fn["claims"] += 1
+            if cell["verdict"] not in fn["statuses"]:
+                fn["statuses"].append(cell["verdict"])
+            cell["fn"] = fn["n"]
+            cell["fn_id"] = fn["id"]
+    return list(notes.values())
 
 
 def table_view(table: dict, claims: dict[str, dict]) -> dict:
@@ -181,16 +286,22 @@ def table_view(table: dict, claims: dict[str, dict]) -> dict:
     claim_cols = [any(r[j]["kind"] == "claim" for r in rows) for j in range(ncol)]
     corr_cols = [any(r[j]["kind"] == "claim" and r[j]["corrected"] is not None for r in rows)
                  for j in range(ncol)]
+    s = slug(table["id"])
     return {
         "id": table["id"], "title": table.get("title", ""), "notes": table.get("notes", ""),
-        "slug": slug(table["id"]), "columns": list(table["columns"]), "rows": rows,
+        "slug": s, "columns": list(table["columns"]), "rows": rows,
         "claim_cols": claim_cols, "corr_cols": corr_cols, "has_claims": any(claim_cols),
         "has_corrected": any(corr_cols), "files": table_files(table["id"]),
+        "footnotes": number_footnotes(rows, s), "artifact": artifact_of(table["id"]),
+        "has_math": any(c["kind"] == "math" for r in rows for c in r),
+        "claim_ids": [c["id"] for r in rows for c in r if c["kind"] == "claim"],
     }
 
 
-def _flat(view: dict, fmt: Callable[[Any], str], printed_fmt: Callable[[Any], str]):
-    """Header and rows with each claim column expanded to printed/regenerated/(corrected)/status."""
+def _flat(view: dict, fmt: Callable[[Any], str], printed_fmt: Callable[[Any], str],
+          math_fmt: Callable[[dict], str]):
+    """Header and rows with each claim column expanded to printed/regenerated/(corrected)/status
+    (``math_fmt`` writes a formula cell)."""
     header: list[str] = []
     for col, is_claim, has_corr in zip(view["columns"], view["claim_cols"], view["corr_cols"],
                                        strict=True):
@@ -205,6 +316,10 @@ def _flat(view: dict, fmt: Callable[[Any], str], printed_fmt: Callable[[Any], st
         out: list[str] = []
         for cell, is_claim, has_corr in zip(row, view["claim_cols"], view["corr_cols"],
                                             strict=True):
+            if cell["kind"] == "math":
+                text = math_fmt(cell)
+                out += [text] if not is_claim else [text, ""] + ([""] if has_corr else []) + [""]
+                continue
             if not is_claim:
                 out.append(cell["raw"] if cell["kind"] == "text" else fmt(cell["raw"]))
                 continue
@@ -221,7 +336,7 @@ def _flat(view: dict, fmt: Callable[[Any], str], printed_fmt: Callable[[Any], st
 
 
 def table_csv(view: dict) -> str:
-    header, rows = _flat(view, exact, exact)
+    header, rows = _flat(view, exact, exact, lambda m: m["text"])
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
@@ -231,6 +346,12 @@ def table_csv(view: dict) -> str:
 
 _TEX = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
         "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}"}
+
+#: TeX primitives a formula from the (untrusted) study cache must not bring into a ``.tex``
+#: file: file access, definitions, catcodes.  Such a formula is exported as escaped text.
+_TEX_UNSAFE = re.compile(r"\\(input|include|openin|openout|read|write|immediate|def|edef|gdef|"
+                         r"xdef|let|catcode|csname|newcommand|renewcommand|special|usepackage|"
+                         r"directlua|makeatletter)(?![A-Za-z])|\$")
 
 
 def tex_escape(text: str) -> str:
@@ -242,8 +363,16 @@ def _tex_num(x: Any) -> str:
     return {"—": "--", "∞": r"$\infty$", "−∞": r"$-\infty$"}.get(s, s)
 
 
+def _tex_math(cell: dict) -> str:
+    tex = cell["tex"]
+    if _TEX_UNSAFE.search(tex) or "\n\n" in tex:
+        return cell["text"] if not cell["text"].startswith("$") else " " + cell["text"]
+    return f"${tex}$"
+
+
 def table_tex(view: dict) -> str:
-    header, rows = _flat(view, _tex_num, lambda x: _tex_num(x) if _is_num(x) else show(x))
+    header, rows = _flat(view, _tex_num, lambda x: _tex_num(x) if _is_num(x) else show(x),
+                         _tex_math)
     lines = [
         f"% {view['id']}: generated by pidkit build; do not edit",
         r"\begin{table}[htbp]",
@@ -297,26 +426,6 @@ def _verdict_counts(claims: list[dict]) -> dict:
     return {v: counts[v] for v in VERDICTS if counts.get(v)}
 
 
-def _ledger_rows(claims: list[dict]) -> list[dict]:
-    rows = []
-    for c in claims:
-        v = verdict(c)
-        scale = c.get("scale", 1.0)
-        reg = in_printed_units(c["regenerated"], scale)
-        cor = in_printed_units(c["corrected"], scale)
-        rows.append({**c, "verdict": v, "verdict_class": verdict_class(v),
-                     "basis": c.get("basis", "computed"), "basis_note": c.get("basis_note", ""),
-                     "group": c.get("group", ""),
-                     "group_status": c.get("group_status", c["status"]),
-                     "printed_text": show_printed(c["printed"]),
-                     "scale_text": _scale_text(scale),
-                     "regenerated_text": show(reg), "regenerated_full": exact(c["regenerated"]),
-                     "corrected_text": "" if c["corrected"] is None else show(cor),
-                     "corrected_full": exact(c["corrected"]),
-                     "settings": _settings_view(c.get("settings") or {})})
-    return rows
-
-
 def _chapter_label(name: str) -> str:
     m = re.fullmatch(r"ch(\d+)", name)
     return f"Chapter {m.group(1)}" if m else f"Appendix {name[2:]}" if name.startswith("ch") \
@@ -352,55 +461,15 @@ def write_figures(dest: Path, runs, svg: Callable[[dict], str]) -> dict[str, lis
             write_text(dest / file, svg(fig))
             views[run.key].append({"id": fig["id"], "title": fig.get("title", ""),
                                    "note": fig.get("note", ""), "slug": slug(fig["id"]),
-                                   "file": file})
+                                   "file": file, "artifact": artifact_of(fig["id"])})
     return views
 
 
-def write_pages(dest: Path, *, doc: dict, runs, entries: list[Entry], summary: dict,
-                chapters: list[str], claim_chapters: dict[str, str], tables: dict,
-                figures: dict) -> None:
-    """index.html, one page per chapter, ledger.html, provenance.html and style.css."""
-    env = environment()
-    prov = doc["provenance"]
-    captions = {e.id: e.caption for e in entries}
-    art_by_id = {a["id"]: a for a in doc["artifacts"]}
-    chapter_of_entry = {e.id: e.chapter_name for e in entries}
-    chapter_views = []
-    for ch in chapters:
-        ch_runs = [r for r in runs if r.chapter == ch]
-        ch_claims = [c for c in doc["claims"] if claim_chapters.get(c["id"]) == ch]
-        ch_arts = [dict(art_by_id[aid], caption=captions.get(aid, ""))
-                   for aid in art_by_id if chapter_of_entry.get(aid) == ch]
-        studies = [{
-            "key": r.key, "name": r.name, "title": r.title, "error": r.error,
-            "traceback": r.traceback, "tables": tables.get(r.key, []),
-            "figures": figures.get(r.key, []),
-            "sections": [{"title": s.get("title", ""), "html": Markup(s.get("html", ""))}
-                         for s in (r.output or {}).get("sections", [])],
-        } for r in ch_runs]
-        chapter_views.append({
-            "name": ch, "label": _chapter_label(ch), "studies": studies,
-            "crashed": sum(1 for r in ch_runs if r.error),
-            "claim_counts": _verdict_counts(ch_claims),
-            "artifact_counts": dict(sorted(Counter(a["status"] for a in ch_arts).items())),
-            "artifacts": ch_arts,
-        })
-    common = {"chapters": chapter_views, "partial": prov.get("partial", False),
-              "provenance": prov, "summary": summary, "claim_statuses": STATUSES,
-              "claim_verdicts": VERDICTS, "claim_bases": list(BASES),
-              "verdict_class": verdict_class}
-    write_text(dest / "index.html", env.get_template("index.html").render(
-        page_title="Report", crashed=[r for r in runs if r.error], **common))
-    for view in chapter_views:
-        write_text(dest / f"{view['name']}.html", env.get_template("chapter.html").render(
-            page_title=view["label"], chapter=view, **common))
-    write_text(dest / "ledger.html", env.get_template("ledger.html").render(
-        page_title="Ledger", claims=_ledger_rows(doc["claims"]), **common))
-    studies = [(key, {**s, "settings": list(_settings_view(s.get("settings") or {}).items())})
-               for key, s in prov.get("studies", {}).items()]
-    write_text(dest / "provenance.html", env.get_template("provenance.html").render(
-        page_title="Provenance", studies=studies, **common))
-    write_text(dest / "style.css", (TEMPLATES / "style.css").read_text(encoding="utf-8"))
+def write_pages(dest: Path, **views) -> None:
+    """The HTML pages, style sheet and static files (:func:`reports.pages.write_pages`)."""
+    from reports import pages  # noqa: PLC0415 (it imports this module)
+
+    pages.write_pages(dest, **views)
 
 
 def write_report(dest: Path, *, doc: dict, runs, entries: list[Entry], summary: dict,

@@ -90,6 +90,8 @@ class StudyOutput:
     [{"label", "x", "y", "style"}], "xlim", "ylim", "xscale", "yscale"}], "layout": [rows, cols],
     "note"}.
     ``artifacts``: {"id": "Table 3.1", "status": one of ARTIFACT_STATUSES, "reason": str}.
+    ``sections``: {"title", "blocks"}: structured text (:mod:`reports.content`), never HTML; a
+    table cell may also be a formula, :func:`reports.content.math`.
     """
 
     values: dict[str, dict] = field(default_factory=dict)
@@ -151,9 +153,14 @@ class StudyOutput:
             raise ValueError(f"unknown artifact status {status!r}")
         self.artifacts.append({"id": artifact_id, "status": status, "reason": reason})
 
-    def section(self, title: str, html: str) -> None:
-        """Free text (trusted HTML written by the study, e.g. formulas) for the chapter page."""
-        self.sections.append({"title": title, "html": html})
+    def section(self, title: str, *blocks: Any) -> None:
+        """Free text for the chapter page: blocks of :mod:`reports.content` (paragraphs, lists,
+        formulas, small tables; a plain string is a paragraph).  No HTML: the report renders
+        the blocks with its templates and escapes every string."""
+        from reports import content
+
+        self.sections.append({"title": title, "blocks": [
+            content.p(b) if isinstance(b, str) else b for b in blocks]})
 
     def to_dict(self) -> dict:
         return {

@@ -4,12 +4,190 @@ Hypothesis: no per-example deadline anywhere (CI runs on two shared cores) and, 
 (``CI`` set, as ``.ci/run`` is run), a derandomised profile so a submission's result does not
 depend on the random draw; locally the default random profile keeps exploring new examples.
 A property that fails is reported with its seed (``--hypothesis-seed``) either way.
+``--hypothesis-profile=pidkit-fast`` (``make test-fast``) draws 20 examples per property
+instead of 100: for the edit loop only; ``make test`` keeps the full profile.
+
+Parallel runs (pytest-xdist, ``make test`` runs ``-n auto --dist loadgroup``): nothing a test
+writes is shared between workers.
+
+- Each process (every xdist worker, or the one process of a serial run) gets its own folder
+  for the generated code (``$PIDKIT_GEN_DIR``), the command caches (``$PIDKIT_CACHE_DIR``) and
+  the default build folder (``$PIDKIT_BUILD_DIR``), set before collection and removed at the
+  end; tests that need another folder still set their own (``tmp_path`` is per worker too).
+  Subprocesses started by tests (the CLI, the GUI server) inherit them.
+- The hypothesis example database: each worker writes its own
+  ``.hypothesis/examples-<worker>`` and reads, read-only, the others (and the serial run's
+  ``.hypothesis/examples``), so a failing example found on one worker is replayed on whichever
+  worker runs that test next time.  (Derandomised CI runs use no database.)
+- Tests that share an expensive fixture go to one worker (``--dist loadgroup`` sends each
+  ``xdist_group`` to one worker), so the fixture is computed once
+  (:func:`pytest_collection_modifyitems`), first that applies: the test's own
+  ``@pytest.mark.xdist_group`` (``tests/test_report.py`` names one group per build, so its four
+  builds spread over the workers); :data:`SHARED_GROUPS` (a test that shares an in-process
+  study cache with a build); ``browser`` for every test of a module that drives Chromium (the
+  GUI, the ledger page: one Chromium at a time on two cores, not one per worker); else
+  ``module:<file>`` for a test that uses a module- or class-scoped fixture of its own module
+  (a study run is not repeated on every worker).  The rest are spread one by one.
+- ``slow`` (left out by ``make test-fast``): the tests of :data:`SLOW` and those marked in
+  their files.
+- Nothing races: a module fixture that builds a report or runs a study writes only into its
+  worker's ``tmp_path_factory`` folder (per worker under xdist), and the groups above make
+  each such fixture run on one worker only.
 """
 
+from __future__ import annotations
+
 import os
+import shutil
+import tempfile
+from pathlib import Path
 
 from hypothesis import settings
 
 settings.register_profile("pidkit", deadline=None)
 settings.register_profile("pidkit-ci", deadline=None, derandomize=True, print_blob=True)
+settings.register_profile("pidkit-fast", deadline=None, max_examples=20)
+
+#: the folders each test process gets for itself (see the module docstring)
+PER_WORKER_ENV = {"PIDKIT_GEN_DIR": "gen", "PIDKIT_CACHE_DIR": "cache",
+                  "PIDKIT_BUILD_DIR": "build"}
+
+
+def worker_id() -> str:
+    """``gw0``, ``gw1``, ... under pytest-xdist; ``main`` in a serial run."""
+    return os.environ.get("PYTEST_XDIST_WORKER", "main")
+
+
+def _example_database():
+    """The worker's own directory database, plus the other workers' read-only."""
+    from hypothesis.configuration import storage_directory
+    from hypothesis.database import (
+        DirectoryBasedExampleDatabase,
+        MultiplexedDatabase,
+        ReadOnlyDatabase,
+    )
+
+    shared = storage_directory("examples", intent_to_write=False).path
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    if worker is None:
+        return DirectoryBasedExampleDatabase(shared)
+    own = shared.with_name(f"examples-{worker}")
+    others = [p for p in sorted(shared.parent.glob("examples*")) if p.is_dir() and p != own]
+    return MultiplexedDatabase(
+        DirectoryBasedExampleDatabase(own),
+        *(ReadOnlyDatabase(DirectoryBasedExampleDatabase(p)) for p in others))
+
+
+if os.environ.get("PYTEST_XDIST_WORKER") and not os.environ.get("CI"):
+    settings.register_profile("pidkit", deadline=None, database=_example_database())
+    settings.register_profile("pidkit-fast", deadline=None, max_examples=20,
+                              database=_example_database())
 settings.load_profile("pidkit-ci" if os.environ.get("CI") else "pidkit")
+
+_SAVED_ENV: dict[str, str | None] = {}
+_WORKER_DIR: list[Path] = []
+
+
+def pytest_configure(config):
+    """Give this process its own generated-code, cache and build folders (before collection)."""
+    if _WORKER_DIR:
+        return
+    root = Path(tempfile.mkdtemp(prefix=f"pidkit-tests-{worker_id()}-"))
+    _WORKER_DIR.append(root)
+    for var, sub in PER_WORKER_ENV.items():
+        _SAVED_ENV[var] = os.environ.get(var)
+        os.environ[var] = str(root / sub)
+
+
+def pytest_unconfigure(config):
+    for var, old in _SAVED_ENV.items():
+        if old is None:
+            os.environ.pop(var, None)
+        else:
+            os.environ[var] = old
+    _SAVED_ENV.clear()
+    while _WORKER_DIR:
+        shutil.rmtree(_WORKER_DIR.pop(), ignore_errors=True)
+
+
+#: tests that share an in-process cache with a report build and so run on its worker:
+#: ``reports.studies.ch5_modified.runs`` is cached on the settings, and the Chapter 5 build
+#: (``tests/test_report.py``, ``--jobs 1``: in-process) runs the study with the same settings.
+SHARED_GROUPS = {
+    "tests/test_ch5_modified.py::test_t517_diagnoses_agree_with_the_ensemble": "report-built_ch5",
+}
+
+#: left out by ``make test-fast`` (``-m "not slow"``): each took >= 10 s, or its module's
+#: fixtures did (a study run), in a serial run on two busy cores (2026-12-21, load 6-15).
+#: A prefix of node ids: a module, a test, or one parametrised case.  ``make test`` runs them.
+SLOW = (
+    "tests/test_adaptive.py::test_modified_policy_bounded_on_noise_seeds",
+    "tests/test_adaptive.py::test_cips_alpha_zero_is_the_two_loop_pid",
+    "tests/test_adaptive_law.py::test_reduction_general_orders_1_to_5",
+    "tests/test_adaptive_law.py::test_denominator_is_b0_di_along_simulated_trajectory",
+    "tests/test_build_output.py::test_generated_code_and_cache_go_under_the_build_folder[2-spawn]",
+    "tests/test_ch2_study.py::",
+    "tests/test_ch3_examples.py::",
+    "tests/test_ch3_rips.py::",
+    "tests/test_ch4_study.py::",
+    "tests/test_ch5_mass.py::test_claims_file_covers_the_studies",
+    "tests/test_ch5_modified.py::",
+    "tests/test_ch5_robust.py::",
+    "tests/test_ch6_a.py::",
+    "tests/test_cips_sim.py::test_batch_equals_individual_runs",
+    "tests/test_cips_sim.py::test_energy_is_conserved_without_friction_and_force",
+    "tests/test_cips_sim.py::test_nonlinear_small_angle_equals_linearised",
+    "tests/test_cips_sim.py::test_nonlinear_delay_buffer_matches_linearised_small_angle",
+    "tests/test_cli_plant.py::test_analyse_dc_motor_json_and_cache",
+    "tests/test_cli_plant.py::test_subprocess",
+    "tests/test_figure_layout.py::test_legends_clear_for_random_traces",
+    "tests/test_figure_layout.py::test_layout_is_byte_stable",
+    "tests/test_gui_model.py::test_rips_pid_pair_converges_to_numeric_rips_at_rate_dt",
+    "tests/test_nonlinear.py::test_grc_literal_limiter_diverges_and_the_chosen_scheme_stays",
+    "tests/test_plant_analysis.py::",
+    "tests/test_plant_objects.py::test_random_stable_plants_agree_across_forms",
+    "tests/test_plant_report.py::",
+    "tests/test_qrawcp.py::test_matching_with_zeros_solves_the_full_loop_polynomial",
+    "tests/test_qrawcp_auto.py::test_auto_finds_a_stabilising_pole_whenever_the_grid_has_one",
+    "tests/test_routh_axis.py::test_root_counts_match_construction",
+    "tests/test_routh_axis.py::test_29_symbol_quartic_builds_and_matches_the_standard_array",
+    "tests/test_sbl_common.py::test_common_region_agrees_with_root_counting",
+    "tests/test_simulate.py::test_fast_switching_through_the_band_is_located",
+    "tests/test_tutorial.py::",
+)
+
+#: a module with a fixture of this name drives Chromium: all its tests go to the one group
+#: ``browser`` (one worker, one Chromium at a time)
+BROWSER_FIXTURES = {"browser"}
+
+
+def _own_module_fixture(item, module: str) -> bool:
+    info = getattr(item, "_fixtureinfo", None)
+    for name in info.names_closure if info is not None else ():
+        defs = info.name2fixturedefs.get(name) or ()
+        if defs and defs[-1].scope in ("module", "class") and defs[-1].baseid == module:
+            return True
+    return False
+
+
+def pytest_collection_modifyitems(config, items):
+    """The ``slow`` marks of :data:`SLOW` and the xdist groups (see the module docstring)."""
+    import pytest
+
+    def module_of(item):
+        return item.nodeid.split("::", 1)[0]
+
+    browsers = {module_of(item) for item in items
+                if BROWSER_FIXTURES & set(getattr(item, "fixturenames", ()))}
+    for item in items:
+        module = module_of(item)
+        if item.nodeid.startswith(SLOW):
+            item.add_marker(pytest.mark.slow)
+        if item.get_closest_marker("xdist_group") is not None:
+            continue
+        if item.nodeid in SHARED_GROUPS:
+            item.add_marker(pytest.mark.xdist_group(SHARED_GROUPS[item.nodeid]))
+        elif module in browsers:
+            item.add_marker(pytest.mark.xdist_group("browser"))
+        elif _own_module_fixture(item, module):
+            item.add_marker(pytest.mark.xdist_group(f"module:{module}"))

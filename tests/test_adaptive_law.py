@@ -69,8 +69,12 @@ def test_bad_plants(num, den, message):
 
 
 def test_thesis_verdicts():
+    # each law's verdicts computed once (the symbolic comparisons are the test's whole cost)
+    computed = {name: thesis_law(name).compare()
+                for name in ("flexible-arm", "dc-servo", "cart-pendulum", "lfc")}
+
     def verdicts(name):
-        return [(v.label, v.holds) for v in thesis_law(name).compare()]
+        return [(v.label, v.holds) for v in computed[name]]
 
     assert verdicts("flexible-arm") == [
         ("(4.14)", True), ("(4.13)", True), ("(4.35)", True), ("(4.35)", True),
@@ -83,9 +87,9 @@ def test_thesis_verdicts():
         ("(5.160)", True), ("(5.160)", False)]
     assert verdicts("lfc") == [("(4.14)", True), ("(4.13)", True), ("(6.39)", True),
                                ("(6.35)", False)]
-    lfc = {v.label: v for v in thesis_law("lfc").compare()}
+    lfc = {v.label: v for v in computed["lfc"]}
     assert lfc["(6.35)"].residual == "printed/true = sigma"
-    arm = {v.label: v for v in thesis_law("flexible-arm").compare()}
+    arm = {v.label: v for v in computed["flexible-arm"]}
     assert arm["(4.20)"].residual == "undefined: a4, b1, b3"
     with pytest.raises(InputError, match="unknown thesis law"):
         thesis_law("nope")

@@ -206,6 +206,8 @@ def test_write_failure_keeps_the_old_report(cli_build, capsys, project, monkeypa
     monkeypatch.setattr(render, "write_text", failing)
     code, stdout, err = cli_build(capsys, "--out", str(out), "--no-cache")
     assert code == 2 and stdout == ""
+    err = "".join(ln for ln in err.splitlines(True)  # the studies' progress lines go first
+                  if not ln.startswith("pidkit build: "))
     assert one_line(err) == f"pidkit: error: cannot write the report to {out}: {reason}"
     assert tree(out / "report") == before and leftovers(out) == []
     monkeypatch.setattr(render, "write_text", real)
@@ -223,7 +225,7 @@ def test_full_disk_without_a_file_name(project, monkeypatch):
 
     monkeypatch.setattr(render, "write_text", full)
     with pytest.raises(InputError, match=r": no space left on device$"):
-        pipeline.build(**project)
+        pipeline.build(use_cache=False, **project)  # with work to do (not an identical rebuild)
     assert tree(project["out"] / "report") == before
 
 
@@ -250,7 +252,7 @@ def test_failed_second_rename_puts_the_old_report_back(project, monkeypatch):
 
     monkeypatch.setattr(pipeline.os, "rename", rename)
     with pytest.raises(InputError, match=f"cannot write the report to {out}: permission denied"):
-        pipeline.build(**project)
+        pipeline.build(use_cache=False, **project)  # with work to do
     assert tree(out / "report") == before and leftovers(out) == []
 
 

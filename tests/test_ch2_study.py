@@ -21,6 +21,7 @@ import pytest
 from matplotlib.path import Path as MplPath
 
 from numeric import tuning
+from reports import content
 from reports.studies import ch2
 from reports.study import ARTIFACT_STATUSES, StudyOutput
 
@@ -177,7 +178,7 @@ def test_tables_render_rule_data_and_point_at_claims(outputs, claims):
             assert len(row) == len(t["columns"]), t["id"]
             for cell in row:
                 assert isinstance(cell, (str, int, float, dict)), t["id"]
-                if isinstance(cell, dict):
+                if isinstance(cell, dict) and not content.is_math(cell):  # else a formula
                     assert cell["claim"] in claims, (t["id"], cell)
     zn2 = tuning.get_rule("zn2")
     pi_ti = next(r for r in tables["Table 2.2"]["rows"] if r[0] == "PI" and r[1] == "T_i")

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from numeric.stepspecs import step_specs
+from reports import content
 from reports.claims import load_file
 from reports.ledger import assess
 from reports.studies import ch3_solar as cs
@@ -248,7 +249,11 @@ def test_study_output_structure(output):
     for a in ("Table 3.3", "Table 3.4", "Table 3.5", "Table 3.6", "Table 3.7",
               *(f"Figure 3.{i}" for i in range(7, 13))):
         assert status[a] == "regenerated"
-    assert output["sections"] and "<pre>" in output["sections"][0]["html"]
+    blocks = output["sections"][0]["blocks"]
+    formulas = [part for b in blocks for item in b.get("ul", []) for part in item
+                if content.is_math(part)]
+    assert len(formulas) >= 6 and "Kp = " in content.plain(blocks)
+    assert any(f["math"].startswith("K_p = ") for f in formulas)
 
 
 # ----------------------------------------------------------------------------- claims

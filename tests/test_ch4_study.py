@@ -11,6 +11,7 @@ import pytest
 from numeric import sbl
 from numeric.adaptive import simulate_adaptive
 from numeric.simulate import PID
+from reports import content
 from reports.claims import load_file
 from reports.studies import ch4
 
@@ -232,5 +233,5 @@ def test_modified_row_and_traces(output):
     for f in output.figures:
         labels = [s["label"] for p in f["panels"] for s in p["series"]]
         assert any(ch4.MODIFIED_LABEL in lab or "modified (4.4)" in lab for lab in labels), f["id"]
-    body = next(s for s in output.sections if "Fixed-sum" in s["title"])["html"]
+    body = content.plain(next(s for s in output.sections if "Fixed-sum" in s["title"])["blocks"])
     assert "modified policy alone" in body and "Frozen-weight loops over the guard box" in body

@@ -13,6 +13,7 @@ import sympy
 
 from numeric import cips
 from numeric.sbl import boundary
+from reports import content
 from reports.studies import ch5_adaptive as m
 from reports.studies.ch5_robust import pids
 
@@ -300,9 +301,10 @@ def test_artifacts_declared(output):
 def test_baseline_section_and_text_claims(output):
     titles = [sec["title"] for sec in output.sections]
     assert any("Fixed-sum baseline" in t for t in titles)
-    html = next(sec["html"] for sec in output.sections if "Fixed-sum" in sec["title"])
+    text = content.plain(next(sec["blocks"] for sec in output.sections
+                              if "Fixed-sum" in sec["title"]))
     for c in m.FIG_CASES:
-        assert m.CASE_LABELS[c] in html
+        assert m.CASE_LABELS[c] in text
     assert output.values["S5.5.2.4/case3/LQR/gain0.4"]["regenerated"] in ("stable", "unstable")
     assert output.values["S5.5.2.4/case1/peak-u-within-LQR"]["regenerated"] in ("true", "false")
     # candidate gains are inputs: no number is passed off as regenerated

@@ -39,6 +39,10 @@ if CHROMIUM is None:  # pragma: no cover - CI must have it
 
 from playwright.sync_api import expect, sync_playwright  # noqa: E402
 
+#: one worker runs them all under ``pytest -n`` (``--dist loadgroup``): one GUI server, one
+#: Chromium, instead of one per worker on two cores; ``make test-fast`` leaves them out.
+pytestmark = [pytest.mark.xdist_group("browser"), pytest.mark.slow]
+
 ROOT = Path(__file__).resolve().parents[1]
 START_TIMEOUT = 120.0
 WAIT = 60_000  # ms: the first clicks may have to build the symbolic models
@@ -50,8 +54,9 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="module")
-def server():
+def _start_server():
+    """``(proc, port, output lines, started)``: ``python -m gui.app`` on a free port, waited for
+    until it says it serves (``started``) or exits."""
     port = _free_port()
     proc = subprocess.Popen(
         [sys.executable, "-m", "gui.app", "--port", str(port), "--no-browser"], cwd=ROOT,
@@ -65,8 +70,25 @@ def server():
             if "serving on" in line:
                 ready.set()
 
-    threading.Thread(target=drain, daemon=True).start()
-    if not ready.wait(START_TIMEOUT):
+    reader = threading.Thread(target=drain, daemon=True)
+    reader.start()
+    end = time.monotonic() + START_TIMEOUT
+    while not ready.wait(0.2) and proc.poll() is None and time.monotonic() < end:
+        pass
+    if proc.poll() is not None:
+        reader.join(5)
+    return proc, port, lines, ready.is_set()
+
+
+@pytest.fixture(scope="module")
+def server():
+    # The port is free when chosen; another process (a parallel test worker) may take it before
+    # the server binds it: then the server exits saying it cannot listen, and we try another.
+    for _ in range(3):
+        proc, port, lines, started = _start_server()
+        if started or proc.poll() is None or "cannot listen" not in "".join(lines):
+            break
+    if not started:
         proc.kill()
         raise RuntimeError("the GUI server did not start:\n" + "".join(lines[-30:]))
     url = f"http://127.0.0.1:{port}/"

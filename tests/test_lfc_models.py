@@ -72,7 +72,9 @@ def test_compare_printed_verdicts_and_corrections():
     assert "with c T_R s + 1 it is equal" in rows["(6.4)"]["note"]
     assert rows["(6.14)"]["note"].endswith("True")
     for r in rows.values():
-        assert set(r) == {"equation", "printed", "derived", "equal", "note"}
+        assert set(r) == {"equation", "printed", "derived", "equal", "note", "printed_latex",
+                          "derived_latex"}
+        assert r["printed_latex"] and r["derived_latex"]
 
 
 def test_corrected_6_13_b0_and_6_14_realisation():

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from derive.errors import InputError
-from reports import catalogue, pipeline, render
+from reports import catalogue, content, pipeline, render
 from reports.claims import ClaimsError
 from reports.study import StudyOutput, StudySpec, setting
 
@@ -123,7 +123,7 @@ def study_alpha(settings):
     ])
     out.artifact("Table 7.1", "regenerated")
     out.artifact("Figure 7.1", "regenerated")
-    out.section("Derivation", "<p>K<sub>p</sub> = <em>formula</em></p>")
+    out.section("Derivation", content.p("K", content.sub("p"), " = ", content.em("formula")))
     return out
 
 
@@ -234,7 +234,7 @@ def test_build_assigns_each_status_and_lists_defects(project):
         assert f in files, f
 
 
-def test_pages_escape_text_and_keep_trusted_sections(project):
+def test_pages_escape_text_and_render_sections(project):
     pipeline.build(**project)
     report = project["out"] / "report"
     ch7 = (report / "ch7.html").read_text(encoding="utf-8")
@@ -244,8 +244,9 @@ def test_pages_escape_text_and_keep_trusted_sections(project):
     assert '<img src="figures/figure-7.1.svg"' in ch7
     assert "st-differs-undiagnosed" in ch7  # the missing claim's cell
     ledger_html = (report / "ledger.html").read_text(encoding="utf-8")
-    assert 'id="status-filter"' in ledger_html and 'data-status="differs-diagnosed"' in ledger_html
-    assert "the thesis used a different horizon" in ledger_html
+    ledger_data = (report / "ledger-data.js").read_text(encoding="utf-8")  # the rows, as data
+    assert 'id="status-filter"' in ledger_html and '"differs-diagnosed"' in ledger_data
+    assert "the thesis used a different horizon" in ledger_data
     prov = (report / "provenance.html").read_text(encoding="utf-8")
     doc = ledger_of(project)
     for key, s in doc["provenance"]["studies"].items():
@@ -384,8 +385,8 @@ def test_interrupted_build_keeps_the_previous_report(project, monkeypatch):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(render, "write_pages", broken)
-    with pytest.raises(KeyboardInterrupt):
-        pipeline.build(**project)
+    with pytest.raises(KeyboardInterrupt):  # a build with work to do (an identical rebuild
+        pipeline.build(use_cache=False, **project)  # leaves the report as it is)
     assert tree(project["out"] / "report") == before
     leftovers = [p.name for p in project["out"].iterdir() if p.name.startswith(".report-")]
     assert leftovers == []
@@ -399,8 +400,8 @@ def test_report_lost_between_renames_is_restored(project, monkeypatch):
     (build / ".report-tmp-stale").mkdir()
     (build / ".report-tmp-stale" / "index.html").write_text("stale", encoding="utf-8")
     monkeypatch.setattr(render, "write_pages", lambda dest, **kw: 1 / 0)
-    with pytest.raises(ZeroDivisionError):
-        pipeline.build(**project)
+    with pytest.raises(ZeroDivisionError):  # restored first, then a build with work to do
+        pipeline.build(use_cache=False, **project)
     assert tree(build / "report") == before
     assert sorted(p.name for p in build.iterdir() if p.name.startswith(".report-")) == []
 

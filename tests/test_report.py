@@ -4,6 +4,10 @@ Checks the promises of the foundation and robust-analysis issues: every table an
 built chapters in the catalogue has a status, every claim that is not reproduced is diagnosed or
 marked undiagnosed, no claim is missing a regenerated value, the key design chains reproduce,
 and a cached and an uncached build give byte-identical ledger and tables.
+
+Each build is a module fixture; its tests carry ``xdist_group("report-<fixture>")`` so that under
+``pytest -n`` (``--dist loadgroup``) every build is made once, on one worker, and the four builds
+spread over the workers.  All of it is ``slow`` (not in ``make test-fast``).
 """
 
 from __future__ import annotations
@@ -14,6 +18,8 @@ from pathlib import Path
 import pytest
 
 from reports import catalogue, pipeline
+
+pytestmark = pytest.mark.slow
 
 OK_CLAIM = {"reproduced", "reproduced-downstream", "differs-diagnosed", "differs-undiagnosed",
             "not-reproducible"}
@@ -52,7 +58,13 @@ def built_ch6(tmp_path_factory):
     return _build(tmp_path_factory, ("ch6",))
 
 
-BUILDS = pytest.mark.parametrize("which", ["built", "built_ch4", "built_ch5", "built_ch6"])
+def on(fixture: str):
+    """The xdist group of the tests that use the build ``fixture`` (see the module docstring)."""
+    return pytest.mark.xdist_group(f"report-{fixture}")
+
+
+BUILDS = pytest.mark.parametrize("which", [
+    pytest.param(f, marks=on(f)) for f in ("built", "built_ch4", "built_ch5", "built_ch6")])
 
 
 @BUILDS
@@ -97,6 +109,7 @@ KEY_REPRODUCED = (
 )
 
 
+@on("built")
 def test_key_claims_reproduce(built):
     _, _, ledger, _ = built
     status = {c["id"]: c["status"] for c in ledger["claims"]}
@@ -112,6 +125,7 @@ def test_key_claims_reproduce(built):
 KNOWN_DIFFERENCES = {"T3.5/QRAWCP/S"}
 
 
+@on("built")
 def test_solar_tracker_chain_and_qrawcp_rows_reproduce(built):
     """The solar-tracker design chain and the QRAWCP rows of Tables 3.4-3.7 (issue 'done')."""
     _, _, ledger, _ = built
@@ -132,6 +146,7 @@ def _files(report: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in keep}
 
 
+@on("built")
 def test_cached_and_uncached_builds_are_byte_identical(built, tmp_path):
     out, _, _, _ = built
     first = _files(out / "report")
@@ -148,6 +163,7 @@ def test_cached_and_uncached_builds_are_byte_identical(built, tmp_path):
 TABLE_5_6_SLIPS = 2
 
 
+@on("built_ch5")
 def test_table_5_6_regenerates_with_its_perturbation_stated(built_ch5):
     _, _, ledger, _ = built_ch5
     cells = [c for c in ledger["claims"] if c["id"].startswith("T5.6/")]
@@ -159,6 +175,7 @@ def test_table_5_6_regenerates_with_its_perturbation_stated(built_ch5):
     assert all(any("perturb" in k or "frac" in k for k in c["settings"]) for c in cells)
 
 
+@on("built_ch6")
 def test_lfc_gains_and_worst_case_polynomial_reproduce(built_ch6):
     """ERRATA: the non-reheat gains follow from the nominal plant (the inverse search finds the
     Q), and the non-reheat worst-case G3 regenerates exactly (and is itself not Hurwitz)."""
@@ -170,9 +187,11 @@ def test_lfc_gains_and_worst_case_polynomial_reproduce(built_ch6):
     assert {i: status[i] for i in ids if status[i] != "reproduced"} == {}
 
 
-def test_appendix_tables_are_in_the_ledger(built, built_ch6):
+@pytest.mark.parametrize("which, ids", [
+    pytest.param("built", ("Table B.1",), marks=on("built")),
+    pytest.param("built_ch6", ("Table C.1", "Table C.2"), marks=on("built_ch6"))])
+def test_appendix_tables_are_in_the_ledger(which, ids, request):
     """Tables B.1 (ch3's RIPS study) and C.1, C.2 (ch6's New England study) are appendix
-    artifacts declared by chapter studies."""
-    for fixture, ids in ((built, ("Table B.1",)), (built_ch6, ("Table C.1", "Table C.2"))):
-        have = {a["id"]: a["status"] for a in fixture[2]["artifacts"]}
-        assert all(have.get(i) == "rendered-input" for i in ids), have
+    artifacts declared by chapter studies (one case per build, so each runs beside its build)."""
+    have = {a["id"]: a["status"] for a in request.getfixturevalue(which)[2]["artifacts"]}
+    assert all(have.get(i) == "rendered-input" for i in ids), have

@@ -315,26 +315,37 @@ def test_one_parameter_array_matches_the_oracle(pairs):
         assert got == [sympy.Rational(w.numerator, w.denominator) for w in want]
 
 
-def oracle_rows(coeffs: list) -> tuple[list[list], list[tuple[int, str]]]:
-    """The standard array by division with ``sympy.cancel`` at every entry, with the epsilon
-    and auxiliary rules: an independent (slow) oracle for the fraction-free array."""
+def oracle_field(coeffs: list):
+    """Q(symbols of ``coeffs``, epsilon): SymPy's sparse rational-function field, whose elements
+    are kept in lowest terms (so ``== 0`` and ``==`` are exact)."""
+    gens = sorted(set().union(*(c.free_symbols for c in coeffs)) | {EPSILON}, key=str)
+    return sympy.polys.fields.field(gens, sympy.QQ)[0]
+
+
+def oracle_rows(coeffs: list, fd=None) -> tuple[list[list], list[tuple[int, str]]]:
+    """The standard array by division with the epsilon and auxiliary rules, every entry an
+    element of :func:`oracle_field` (exact rational functions in lowest terms, as
+    ``sympy.cancel`` at every entry would give, without re-cancelling growing expressions): an
+    independent oracle for the fraction-free array."""
+    fd = oracle_field(coeffs) if fd is None else fd
+    c = [fd.from_expr(x) for x in coeffs]
     n = len(coeffs) - 1
     width = n // 2 + 1
-    rows = [list(coeffs[0::2]) + [0] * (width - len(coeffs[0::2])),
-            list(coeffs[1::2]) + [0] * (width - len(coeffs[1::2]))]
+    rows = [c[0::2] + [fd.zero] * (width - len(c[0::2])),
+            c[1::2] + [fd.zero] * (width - len(c[1::2]))]
     rules = []
     for i in range(1, n + 1):
         if i >= 2:
             r2, r1 = rows[i - 2], rows[i - 1]
-            rows.append([sympy.cancel((r1[0] * r2[j + 1] - r2[0] * r1[j + 1]) / r1[0])
-                         if j + 1 < width else 0 for j in range(width)])
-        if all(sympy.cancel(x) == 0 for x in rows[i]):
+            rows.append([(r1[0] * r2[j + 1] - r2[0] * r1[j + 1]) / r1[0]
+                         if j + 1 < width else fd.zero for j in range(width)])
+        if all(x == 0 for x in rows[i]):
             k = n - i + 1
-            rows[i] = [rows[i - 1][j] * (k - 2 * j) if k - 2 * j > 0 else 0
+            rows[i] = [rows[i - 1][j] * (k - 2 * j) if k - 2 * j > 0 else fd.zero
                        for j in range(width)]
             rules.append((n - i, "auxiliary"))
-        if sympy.cancel(rows[i][0]) == 0:
-            rows[i][0] = EPSILON
+        if rows[i][0] == 0:
+            rows[i][0] = fd.from_expr(EPSILON)
             rules.append((n - i, "epsilon"))
     return [r[: (n - i) // 2 + 1] for i, r in enumerate(rows[: n + 1])], rules
 
@@ -345,17 +356,18 @@ def oracle_rows(coeffs: list) -> tuple[list[list], list[tuple[int, str]]]:
 def test_array_with_special_rules_matches_the_division_oracle(coeffs):
     """Random (often sparse) polynomials, some coefficients K: every entry of the fraction-free
     array equals the division oracle's, epsilon and auxiliary rows included (the chain restarts
-    after a special row)."""
+    after a special row).  Equality is exact: both sides as elements of Q(K, epsilon)."""
     if coeffs[0] == 0:
         coeffs[0] = 1
     coeffs = [sympy.sympify(c) for c in coeffs]
     arr = routh_array(coeffs)
-    rows, rules = oracle_rows(coeffs)
+    fd = oracle_field(coeffs)
+    rows, rules = oracle_rows(coeffs, fd)
     assert [(e["power"], e["rule"]) for e in arr.events] == rules
     for got, want in zip(arr.rows, rows, strict=True):
         assert len(got) == len(want)
         for x, y in zip(got, want, strict=True):
-            assert sympy.cancel(x - y) == 0, (coeffs, arr.rows, rows)
+            assert fd.from_expr(sympy.sympify(x)) == y, (coeffs, arr.rows, rows)
 
 
 def test_special_rules_keep_the_standard_entries():

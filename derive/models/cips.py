@@ -521,6 +521,13 @@ def _pretty(expr) -> str:
     return str(_reduced(expr))
 
 
+def _tex(expr) -> str:
+    """The LaTeX of what :func:`_pretty` shows (for the report's formulas)."""
+    if isinstance(expr, sympy.MatrixBase):
+        return sympy.latex(expr.applyfunc(_reduced))
+    return sympy.latex(_reduced(expr))
+
+
 # ----------------------------------------------------------------------- printed equations
 @functools.cache
 def printed_equations() -> dict:
@@ -667,15 +674,23 @@ def _on_motion(expr, model):
     return sympy.sympify(expr).xreplace(acc)
 
 
-def _verdict(eq, printed_str, derived_str, tests, note=""):
-    """``tests``: [(convention, difference expr)]; correct when one difference is zero."""
+def _verdict(eq, printed_str, derived_str, tests, note="", tex=None):
+    """``tests``: [(convention, difference expr)]; correct when one difference is zero.
+    ``tex``: the LaTeX of the printed and derived sides (``{"printed", "derived"}``, either
+    ``None`` for a text such as "residual on the derived motion"): the result's
+    ``printed_latex``, ``derived_latex`` and ``difference_latex``."""
+    tex = {"printed": None, "derived": None, **(tex or {})}
     for conv, diff in tests:
         if _is_zero(diff):
             return {"eq": eq, "printed": printed_str, "derived": derived_str, "correct": True,
-                    "difference": "0", "note": note, "convention": conv}
+                    "difference": "0", "note": note, "convention": conv,
+                    "printed_latex": tex["printed"], "derived_latex": tex["derived"],
+                    "difference_latex": "0"}
     conv, diff = tests[0]
     return {"eq": eq, "printed": printed_str, "derived": derived_str, "correct": False,
-            "difference": _pretty(diff), "note": note, "convention": conv}
+            "difference": _pretty(diff), "note": note, "convention": conv,
+            "printed_latex": tex["printed"], "derived_latex": tex["derived"],
+            "difference_latex": _tex(diff)}
 
 
 def _both(expr_fn):
@@ -699,7 +714,8 @@ def _compare_one(eq, item) -> dict:
         sgn = -1 if tgt == S.thdd else 1
         p = item["expr"]
         res = _verdict(eq, str(p), _pretty(derived), _both(
-            lambda flip: (sgn * _flip(p) if flip else p) - derived), note)
+            lambda flip: (sgn * _flip(p) if flip else p) - derived), note,
+            {"printed": sympy.latex(p), "derived": _tex(derived)})
         if not res["correct"]:
             res["note"] += "; " + _diagnose_accel(eq, p, derived)
         return res
@@ -710,7 +726,8 @@ def _compare_one(eq, item) -> dict:
             "equations of motion" if model == "nonlinear" else "linearised motion (b = d = 0)")
         note = (note + "; " if note else "") + base
         tests = _both(lambda flip: _on_motion(_flip(p) if flip else p, model))
-        res = _verdict(eq, str(p) + " = 0", "residual on the derived motion", tests, note)
+        res = _verdict(eq, str(p) + " = 0", "residual on the derived motion", tests, note,
+                       {"printed": sympy.latex(p) + " = 0"})
         if not res["correct"]:
             res["note"] += "; " + _diagnose_relation(eq, p)
         return res
@@ -721,7 +738,8 @@ def _compare_one(eq, item) -> dict:
         sgn = 1 if item["which"] == "x" else -1
         note = (note + "; " if note else "") + f"{item['set']} set, b = d = 0, input F"
         return _verdict(eq, str(p), _pretty(derived), _both(
-            lambda flip: sympy.cancel((sgn * p if flip else p) - derived)), note)
+            lambda flip: sympy.cancel((sgn * p if flip else p) - derived)), note,
+            {"printed": sympy.latex(p), "derived": _tex(derived)})
     if kind == "coefficient":
         c = coefficients(item["set"], "F")
         derived = c[item["name"]]
@@ -729,26 +747,30 @@ def _compare_one(eq, item) -> dict:
         note = (note + "; " if note else "") + (
             f"{item['set']} set, input F (with F = ka u the coefficient is multiplied by ka)"
             if item["name"] != "a2" else f"{item['set']} set")
-        return _verdict(eq, str(p), _pretty(derived), [("thesis", p - derived)], note)
+        return _verdict(eq, str(p), _pretty(derived), [("thesis", p - derived)], note,
+                        {"printed": sympy.latex(p), "derived": _tex(derived)})
     if kind == "matrix":
         return _compare_matrix(eq, item)
     if kind == "force":
         derived = getattr(reaction_forces(), item["name"])
         p = item["expr"]
         note = (note + "; " if note else "") + "Newton's law for the centre of mass"
-        return _verdict(eq, str(p), _pretty(derived), [("appendix", p - derived)], note)
+        return _verdict(eq, str(p), _pretty(derived), [("appendix", p - derived)], note,
+                        {"printed": sympy.latex(p), "derived": _tex(derived)})
     if kind == "relation_forces":
         F_ = reaction_forces()
         p = item["expr"]
         sub = sympy.sympify(p).xreplace({S.lam: F_.lam, S.gam: F_.gam})
         note = "with lambda, gamma from Newton's law; must hold on the derived equations of motion"
         return _verdict(eq, str(p) + " = 0", "residual on the derived motion",
-                        [("appendix", _on_motion(sub, "nonlinear"))], note)
+                        [("appendix", _on_motion(sub, "nonlinear"))], note,
+                        {"printed": sympy.latex(p) + " = 0"})
     if kind == "kinematics":
         derived = sympy.expand(_to_symbols(kinematics().xG))
         p = item["expr"]
         res = _verdict(eq, str(p), str(derived), [("appendix", p - derived)],
-                       "centre of mass of the pendulum")
+                       "centre of mass of the pendulum",
+                       {"printed": sympy.latex(p), "derived": sympy.latex(derived)})
         if not res["correct"]:
             upright = sympy.simplify(p.subs(S.th, 0) - S.x)
             res["note"] += (f"; at the upright equilibrium theta = 0 the printed form gives "
@@ -762,7 +784,9 @@ def _compare_one(eq, item) -> dict:
         p = item["expr"]
         res = _verdict(eq, str(p) + " = 0", str(derived) + " = 0",
                        [("thesis", sympy.expand(p - derived))],
-                       "numerator of 1 - P1 C1 + P2 C2 with P1 = b1/s^2, P2 = b2/(s^2 - a2)")
+                       "numerator of 1 - P1 C1 + P2 C2 with P1 = b1/s^2, P2 = b2/(s^2 - a2)",
+                       {"printed": sympy.latex(p) + " = 0",
+                        "derived": sympy.latex(derived) + " = 0"})
         if not res["correct"]:
             s_ = S.s
             fixes = [str(term) for term in sympy.Add.make_args(sympy.expand(p))
@@ -840,11 +864,15 @@ def _compare_matrix(eq, item) -> dict:
 
     printed = f"A = {Ap.tolist()}, B = {Bp.T.tolist()[0]}"
     derived = f"A = {A.applyfunc(sympy.factor).tolist()}, B = {B.T.tolist()[0]}"
+    tex = {"printed_latex": f"A = {sympy.latex(Ap)},\\; B = {sympy.latex(Bp)}",
+           "derived_latex": f"A = {sympy.latex(A.applyfunc(sympy.factor))},\\; "
+                            f"B = {sympy.latex(B)}"}
     note = "exact linearisation, b = d = 0, input F (the printed B has no ka)"
     for conv, diff in tests:
         if zero(diff):
             return {"eq": eq, "printed": printed, "derived": derived, "correct": True,
-                    "difference": "0", "note": note, "convention": conv}
+                    "difference": "0", "note": note, "convention": conv, **tex,
+                    "difference_latex": "0"}
     # computed diagnosis: J = 0 and rows 2 <-> 4 swapped
     perm = sympy.Matrix([[1, 0, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0], [0, 1, 0, 0]])
     A0, B0 = A.subs(S.J, 0), B.subs(S.J, 0)
@@ -862,7 +890,8 @@ def _compare_matrix(eq, item) -> dict:
     diffB = (Bp - B).applyfunc(sympy.factor)
     return {"eq": eq, "printed": printed, "derived": derived, "correct": False,
             "difference": f"A: {diffA.tolist()}, B: {diffB.T.tolist()[0]}", "note": note,
-            "convention": "appendix"}
+            "convention": "appendix", **tex,
+            "difference_latex": f"A: {sympy.latex(diffA)},\\; B: {sympy.latex(diffB)}"}
 
 
 @functools.cache
@@ -872,7 +901,9 @@ def _compare_all() -> tuple:
 
 def compare_printed() -> list[dict]:
     """For every printed equation of :func:`printed_equations`: ``{"eq", "printed",
-    "derived", "correct", "difference", "note", "convention"}``, decided symbolically (exact
+    "derived", "correct", "difference", "note", "convention"}`` (and the LaTeX of the formulas,
+    ``printed_latex``, ``derived_latex``, ``difference_latex``: ``None`` where the side is a
+    text), decided symbolically (exact
     zero test of printed - derived, modulo sin^2 + cos^2 = 1; a relation must hold on the
     derived equations of motion).  ``convention`` is the angle sign under which it holds
     ("appendix" or "thesis"); for an incorrect one, the first tried.  ``note`` carries the

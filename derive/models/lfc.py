@@ -302,7 +302,9 @@ def _compare():
     def row(eq, printed, derived, note):
         rows.append({"equation": eq, "printed": sympy.sstr(printed),
                      "derived": sympy.sstr(derived), "equal": _same(printed, derived)
-                     if not isinstance(printed, (dict, tuple)) else None, "note": note})
+                     if not isinstance(printed, (dict, tuple)) else None, "note": note,
+                     "printed_latex": sympy.latex(printed),
+                     "derived_latex": sympy.latex(derived)})
         return rows[-1]
 
     row("(6.1)", P["(6.1)"], plant("nonreheat"),
@@ -334,7 +336,8 @@ def _compare():
             note += f"; derived {name} = {sympy.sstr(sympy.factor(getattr(g, name)))}"
         rows.append({"equation": f"(6.13) {name}", "printed": sympy.sstr(pr[name]),
                      "derived": sympy.sstr(sympy.factor(getattr(g, name))), "equal": ok,
-                     "note": note})
+                     "note": note, "printed_latex": sympy.latex(pr[name]),
+                     "derived_latex": sympy.latex(sympy.factor(getattr(g, name)))})
     # (6.14): transfer function of the printed and corrected realisations vs (6.13)
     target = S.K / (S.s**3 + S.b2 * S.s**2 + S.b1 * S.s + S.b0)
     Ap, Bp, Cp = P["(6.14)"]
@@ -342,7 +345,8 @@ def _compare():
     Ac, Bc, Cc = state_space_6_14(True)
     ok = _same(tf_p, target)
     rows.append({"equation": "(6.14)", "printed": sympy.sstr(Ap),
-                 "derived": sympy.sstr(Ac), "equal": ok,
+                 "derived": sympy.sstr(Ac), "equal": ok, "printed_latex": sympy.latex(Ap),
+                 "derived_latex": sympy.latex(Ac),
                  "note": "C (sI - A)^-1 B of the printed A is " + sympy.sstr(tf_p)
                  + ("" if ok else "; with the last entry -b2 it equals (6.13): "
                     + str(_same(_tf_of(Ac, Bc, Cc), target)))})
@@ -353,6 +357,7 @@ def _compare():
 
 
 def compare_printed() -> list[dict]:
-    """Rows ``{equation, printed, derived, equal, note}``, decided symbolically (exact zero
-    test of printed - derived after cancellation; (6.14) through its transfer function)."""
+    """Rows ``{equation, printed, derived, equal, note}`` (and ``printed_latex``,
+    ``derived_latex``: the same formulas in LaTeX), decided symbolically (exact zero test of
+    printed - derived after cancellation; (6.14) through its transfer function)."""
     return [dict(r) for r in _compare()]

@@ -14,7 +14,7 @@ from __future__ import annotations
 import re
 
 from derive.errors import InputError
-from derive.parse import Plant, parse_plant, parse_vector
+from derive.parse import Plant, parse_floats, parse_plant
 
 NEGATIVE_VALUE = re.compile(r"^-\.?\d")
 
@@ -76,7 +76,7 @@ def floats(text: str, what: str, count: int | None = None, names: str = "",
            noun: str = "numbers") -> list[float]:
     """A comma/space separated list of numbers (the safe parser), optionally exactly ``count``
     of them (``names`` says which, e.g. ``"Kp,Ki,Kd"``; ``noun`` what they are)."""
-    v = [float(x) for x in parse_vector(text, what=what)]
+    v = parse_floats(text, what=what)
     if count is not None and len(v) != count:
         raise InputError(f"{what} needs {count} {noun}{' ' + names if names else ''}, "
                          f"got {len(v)}")

@@ -1,7 +1,11 @@
 """``pidkit build [--only CHAPTER ...] [--jobs N] [--no-cache] [--out DIR]``: regenerate the report.
 
-Prints a progress bar on stderr (when it is a terminal) and, at the end, the claim and artifact
-statuses, the missing claims and artifacts, crashed studies, the wall time and the cache hits.
+Prints a progress bar on stderr when it is a terminal (study names and times; one plain line per
+finished study otherwise) and, at the end, the claim and artifact statuses, the missing claims and
+artifacts, crashed studies, the wall time, the cache hits and the time of every study (``*``: a
+cached result, with the time of the run that computed it; also in ``timings`` of ``--json`` and in
+``<build folder>/timings.json``, never in the reproducible report).  A build whose inputs have not
+changed leaves the report as it is ("report unchanged").
 Exit status 0 even when claims differ (that is what the ledger records), 1 when a study crashed
 (the report is still written, with that study's claims missing), 2 on bad input (unknown chapter,
 invalid claims file, a study value without a claim) and when the report cannot be written
@@ -99,5 +103,28 @@ def format_text(result: dict) -> str:
     for c in result["crashed"]:
         lines.append(f"CRASHED {c['study']}: {c['error']}")
     lines.append(f"studies {result['studies']}, cache hits {result['cache_hits']}, "
-                 f"recomputed {result['cache_misses']}; wall time {result['wall_time']:.2f} s")
+                 f"recomputed {result['cache_misses']}; wall time {result['wall_time']:.2f} s"
+                 + ("; report unchanged (nothing rewritten)" if result.get("unchanged") else ""))
+    lines += _times(result.get("timings", []))
     return "\n".join(lines)
+
+
+def _times(rows: list[dict], per_line: int = 4) -> list[str]:
+    """Study times, slowest first: this build's time, or (``*``) the computing run's time of a
+    cached result (``?`` when unknown)."""
+    if not rows:
+        return []
+
+    def seconds(r):
+        t = r["seconds"] if not r["cached"] else r.get("computed_seconds")
+        return -1.0 if t is None else t
+
+    cells = []
+    for r in sorted(rows, key=seconds, reverse=True):
+        t = seconds(r)
+        shown = "?" if t < 0 else f"{t:.2f}"
+        cells.append(f"{r['study']} {shown}{'*' if r['cached'] else ''}"
+                     f"{' CRASHED' if r.get('crashed') else ''}")
+    out = ["study times (s; * from the cache, as computed):"]
+    out += ["  " + ",  ".join(cells[i:i + per_line]) for i in range(0, len(cells), per_line)]
+    return out

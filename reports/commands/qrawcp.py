@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 
 from derive.errors import InputError
-from derive.parse import parse_number, parse_plant
+from derive.parse import parse_float, parse_plant_floats
 from reports.commands._common import add_json, add_weight_arguments, floats, negative_values
 
 NAME = "qrawcp"
@@ -62,16 +62,17 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args) -> dict:
     from numeric.qrawcp import AUTO, design
 
-    plant = parse_plant(args.num, args.den)
+    num, den = parse_plant_floats(args.num, args.den)  # no SymPy for lists and numbers
+    order = len(den) - 1
     q = None
     if args.q is not None:
         q = floats(args.q, "--q")
-        if len(q) != plant.order:
+        if len(q) != order:
             raise InputError(f"--q has {len(q)} entr{'y' if len(q) == 1 else 'ies'} but the "
-                             f"plant has order {plant.order}")
-    r = float(parse_number(args.r, what="--r"))
-    delta = float(parse_number(args.delta, what="--delta"))
-    kd = None if args.kd is None else float(parse_number(args.kd, what="--kd"))
+                             f"plant has order {order}")
+    r = parse_float(args.r, what="--r")
+    delta = parse_float(args.delta, what="--delta")
+    kd = None if args.kd is None else parse_float(args.kd, what="--kd")
     if kd is not None:
         rule = "kd"
     elif args.lam_rule is not None:
@@ -80,7 +81,8 @@ def run(args) -> dict:
         rule = AUTO
     if delta != 0.0 and rule.strip().lower() != "coefficient":
         raise InputError("--delta applies only to --lam-rule coefficient")
-    return design(plant, q=q, r=r, lam_rule=rule, kd=kd, delta=delta, pi=args.pi).to_json()
+    return design(num, den, q=q, r=r, lam_rule=rule, kd=kd, delta=delta,
+                  pi=args.pi).to_json()
 
 
 def _fmt_poly(coeffs) -> str:

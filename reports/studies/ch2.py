@@ -22,8 +22,6 @@ Studies never read the claims file (``reports/claims/ch2.toml``).
 
 from __future__ import annotations
 
-import html
-
 import numpy as np
 import sympy as sp
 
@@ -32,6 +30,7 @@ from derive import rules_algebra as ra
 from derive import sbl as dsbl
 from numeric import sbl as nsbl
 from numeric import tuning
+from reports import content
 from reports.study import StudyOutput, pick, setting, study
 
 CHAPTER = "ch2"
@@ -110,10 +109,6 @@ def boundary_in_pqr() -> dict:
     return {"Kp": sp.factor(sol[dsbl.Kp]), "Ki": sp.factor(sol[dsbl.Ki])}
 
 
-def _tex(expr) -> str:
-    return html.escape(sp.latex(expr))
-
-
 def _num(x: sp.Expr):
     """Exact SymPy constant -> float (``"inf"`` for oo)."""
     if x == sp.oo:
@@ -171,7 +166,7 @@ def _table_claims(rule: tuning.Rule, prefix: str, out: StudyOutput, settings: di
     return rows
 
 
-def _eq_2_6_2_7(out: StudyOutput, settings: dict) -> str:
+def _eq_2_6_2_7(out: StudyOutput, settings: dict) -> dict:
     """(2.6)-(2.7): the ZN method-1 PID (cited rule, K = 1) expanded by SymPy."""
     rule = tuning.get_rule("zn1")
     e = rule.expressions("PID", "classical")
@@ -195,8 +190,9 @@ def _eq_2_6_2_7(out: StudyOutput, settings: dict) -> str:
     out.value("Eq2.7/zero-multiplicity", int(mult), settings=used)
     factored = lead * (s - z) ** mult / s  # (2.7)
     assert sp.simplify(factored - c) == 0
-    return (f"<p>ZN method 1, PID (cited rule with K = {gain}): (2.6) C(s) = "
-            f"<code>{_tex(c)}</code>; (2.7) C(s) = <code>{_tex(factored)}</code>.</p>")
+    return content.p(f"ZN method 1, PID (cited rule with K = {gain}): (2.6) ",
+                     content.equation("C(s)", c), "; (2.7) ",
+                     content.equation("C(s)", factored), ".")
 
 
 @study(CHAPTER, "rules", title="2.2-2.4 Ziegler-Nichols, Cohen-Coon and CHR rules",
@@ -230,20 +226,22 @@ def imc_pid(settings: dict) -> StudyOutput:
         out.value(cid, verdict(same), corrected=None if same else sp.sstr(d.gains[g]),
                   note=f"derivation check: printed {g} = {sp.sstr(d.printed[g])}; derived from "
                        f"C = Q/(1 - G Q): {g} = {sp.sstr(d.gains[g])}")
-        rows.append([g, sp.sstr(d.printed[g]), sp.sstr(d.gains[g]), {"claim": cid}])
+        rows.append([g, content.math(d.printed[g]), content.math(d.gains[g]), {"claim": cid}])
     out.table("Eq. 2.20", "IMC-PID gains (2.20): printed against derived",
               ["Gain", "Printed formula", "Derived formula", "Printed = derived"], rows,
               notes="derivation check (SymPy): 'true' when the printed formula equals the "
                     "derived one for every plant of the form (2.15); 'corrected' is the derived "
                     "formula where it does not.")
-    items = "".join(f"<li>{html.escape(k)}: <code>{html.escape(v)}</code></li>"
-                    for k, v in d.latex().items())
-    checks = "".join(f"<li>{html.escape(k)}: {v}</li>" for k, v in d.checks.items())
+    exprs = {k: getattr(d, k) for k in ("G", "G_m", "G_nm", "F", "Q", "C", "target")}
+    exprs.update({f"{g} (derived)": e for g, e in d.gains.items()})
+    exprs.update({f"{g} (printed)": e for g, e in d.printed.items()})
     out.section(
         "IMC derivation (SymPy)",
-        f"<ul>{items}</ul><p>Symbolic checks:</p><ul>{checks}</ul><p>The printed (2.18)/(2.20) "
-        f"has b1 where the integral gain needs b2: printed minus derived K_i = "
-        f"<code>{_tex(d.discrepancy['Ki'])}</code>.</p>",
+        content.ul(*[[f"{k}: ", content.math(e)] for k, e in exprs.items()]),
+        content.p("Symbolic checks:"),
+        content.ul(*[f"{k}: {v}" for k, v in d.checks.items()]),
+        content.p("The printed (2.18)/(2.20) has b1 where the integral gain needs b2: printed "
+                  "minus derived ", content.equation("K_i", d.discrepancy["Ki"]), "."),
     )
     out.artifact("Figure 2.2", "not-regenerable", "block diagram of the IMC scheme")
     out.artifact("Figure 2.3", "not-regenerable", "block diagram of IMC in classical feedback form")
@@ -320,10 +318,10 @@ def stability_boundary_locus(settings: dict) -> StudyOutput:
     disc = dsbl.printed_discrepancy(chk["num"], chk["den"])
     out.section(
         "SBL equations (SymPy)",
-        f"<p>For G = {html.escape(_plant_text(chk['num'], chk['den']))}: K_p(ω) = "
-        f"<code>{_tex(corrected['Kp'])}</code>, K_i(ω) = "
-        f"<code>{_tex(corrected['Ki'])}</code>; corrected minus printed (2.31): "
-        f"<code>{_tex(disc['Ki'])}</code>. Substituting the boundary into Δ(jω) gives 0: {ok}."
-        f"</p>",
+        content.p(f"For G = {_plant_text(chk['num'], chk['den'])}: ",
+                  content.equation("K_p(ω)", corrected["Kp"], lhs_tex=r"K_p(\omega)"), ", ",
+                  content.equation("K_i(ω)", corrected["Ki"], lhs_tex=r"K_i(\omega)"),
+                  "; corrected minus printed (2.31): ", content.math(disc["Ki"]),
+                  f". Substituting the boundary into Δ(jω) gives 0: {ok}."),
     )
     return out

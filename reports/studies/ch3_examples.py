@@ -27,6 +27,7 @@ from numeric.indices import performance_indices
 from numeric.lqr import canonical_form, lqr
 from numeric.qrawcp import design
 from numeric.simulate import PID, simulate
+from reports import content
 from reports.study import StudyOutput, decimate, setting, study
 
 CHAPTER = "ch3"
@@ -358,9 +359,9 @@ def illustrative_examples(s: dict) -> StudyOutput:
     out.artifact("Table 3.1", "regenerated")
     out.section(
         "Conventions",
-        "<p>LQR on the controllable canonical form with B = e<sub>n</sub>, Q = I, R = 1. "
-        "Derivative on the measured output; the 0.5 disturbance is added to the output after "
-        "the derivative tap. Each cell shows the value from the printed gains (regenerated) and "
-        "from the corrected designs (corrected).</p>",
+        content.p("LQR on the controllable canonical form with B = e", content.sub("n"),
+                  ", Q = I, R = 1. Derivative on the measured output; the 0.5 disturbance is "
+                  "added to the output after the derivative tap. Each cell shows the value from "
+                  "the printed gains (regenerated) and from the corrected designs (corrected)."),
     )
     return out

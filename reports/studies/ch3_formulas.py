@@ -7,12 +7,9 @@ orders the chapter uses (n = 2 with K_d chosen, (3.51)-(3.54); n = 4 with the s^
 
 from __future__ import annotations
 
-import html
-
-import sympy
-
 from derive import qrawcp as dq
 from derive import simo
+from reports import content
 from reports.study import StudyOutput, study
 
 CHAPTER = "ch3"
@@ -25,47 +22,41 @@ CASES = (
 )
 
 
-def _tex(expr) -> str:
-    """Plain SymPy text for reading, the LaTeX in the tooltip (and in ``pidkit qrawcp --json``)."""
-    return (f'<span title="{html.escape(sympy.latex(expr), quote=True)}">'
-            f"{html.escape(sympy.sstr(expr))}</span>")
-
-
-def _formula_block(n: int, rule: str, pi: bool, title: str) -> str:
+def _formula_block(n: int, rule: str, pi: bool, title: str) -> list[dict]:
     m = dq.matching(n, rule, pi)
     in_p = dq.in_terms_of_P(m, staged=True)
-    rows = []
-    for name in ("L", "Kp", "Ki", "Kd"):
-        if name in m.staged:
-            rows.append(
-                f"<tr><td>{name}</td><td><code>{_tex(m.staged[name])}</code></td>"
-                f"<td><code>{_tex(in_p[name])}</code></td></tr>"
-            )
-    resid = ", ".join(f"s^{p}: <code>{_tex(v)}</code>" for p, v in m.residual.items()) or "none"
-    return (
-        f"<h4>{html.escape(title)}</h4><p>matched powers: {list(m.matched)}; residual on "
-        f"the others: {resid}</p><table><tr><th>gain</th><th>in c<sub>i</sub> (LQR closed "
-        f"loop)</th><th>in P entries</th></tr>{''.join(rows)}</table>"
-    )
+    rows = [[name, content.math(m.staged[name]), content.math(in_p[name])]
+            for name in ("L", "Kp", "Ki", "Kd") if name in m.staged]
+    resid: list = []
+    for p, v in m.residual.items():
+        resid += [", " if resid else "", f"s^{p}: ", content.math(v)]
+    return [
+        content.h(title),
+        content.p(f"matched powers: {list(m.matched)}; residual on the others: ",
+                  *(resid or ["none"])),
+        content.table(["gain", ["in c", content.sub("i"), " (LQR closed loop)"], "in P entries"],
+                      rows),
+    ]
 
 
 @study("ch3", "formulas", title="3.2 QRAWCP scheme (derived formulas)")
 def qrawcp_formulas(settings: dict) -> StudyOutput:
     out = StudyOutput()
-    blocks = [_formula_block(*case) for case in CASES]
+    blocks = [b for case in CASES for b in _formula_block(*case)]
     printed = dq.thesis_3_21()
-    blocks.append(
-        "<h4>(3.21) as printed</h4><ul>"
-        + "".join(f"<li>{k} = <code>{_tex(v)}</code></li>" for k, v in printed.items())
-        + "</ul><p>With c<sub>i</sub> = a<sub>i</sub> + b<sub>0</sub>k<sub>i+1</sub> the printed "
-        "lambda' = -b0 k_n is the exact s^n match; it is negative whenever b0 k_n &gt; 0, so the "
-        "added pole at -lambda' lies in the right half plane (ERRATA).</p>"
-    )
-    out.section("Derived QRAWCP matching (SymPy)", "".join(blocks))
+    blocks += [
+        content.h("(3.21) as printed"),
+        content.ul(*[content.equation(k, v) for k, v in printed.items()]),
+        content.p("With c", content.sub("i"), " = a", content.sub("i"), " + b", content.sub("0"),
+                  "k", content.sub("i+1"), " the printed lambda' = -b0 k_n is the exact s^n "
+                  "match; it is negative whenever b0 k_n > 0, so the added pole at -lambda' lies "
+                  "in the right half plane (ERRATA)."),
+    ]
+    out.section("Derived QRAWCP matching (SymPy)", *blocks)
 
     diffs = simo.compare_with_printed()
-    rows = [[f"s^{d['power']}", d["column"], sympy.sstr(d["printed"]), sympy.sstr(d["derived"])]
-            for d in diffs]
+    rows = [[f"s^{d['power']}", d["column"], content.math(d["printed"]),
+             content.math(d["derived"])] for d in diffs]
     out.table(
         "S3.2 (3.40)",
         "SIMO system (3.40): entries where the printed matrix differs from the derivation",

@@ -20,8 +20,6 @@
 
 from __future__ import annotations
 
-import html
-
 import numpy as np
 import scipy.optimize
 import sympy
@@ -33,6 +31,7 @@ from numeric.lqg import lqg
 from numeric.lqr import lqr
 from numeric.qrawcp import design
 from numeric.simulate import PID, simulate
+from reports import content
 from reports.study import StudyOutput, decimate, pick, setting, study
 
 CHAPTER = "ch3"
@@ -318,35 +317,34 @@ def _figure(out: StudyOutput, fig_id: str, title: str, sims: dict, i: int, ylabe
                            "(3.130), unit step, +-10 V limit, seeded measurement noise.")
 
 
-def _latex(expr) -> str:
-    return html.escape(sympy.latex(expr))
-
-
-def _formulas_html() -> str:
+def _formulas() -> list[dict]:
+    sub, sup = content.sub, content.sup
     sol2 = dl.lqg_symbolic(2)
     pm, vm = dl.position_matching(), dl.velocity_matching()
     items = [
-        ("Regulator (3.116)-(3.117), n = 2, B = b e<sub>2</sub>", sol2.K),
-        ("Kalman gain (3.120)-(3.121), n = 2, C = c e<sub>1</sub><sup>T</sup>, G = B", sol2.L),
-        ("Compensator denominator det(sI - A + BK + LC)", sympy.Matrix([sol2.den])),
-        ("Position (3.135): lambda_3", pm["lam"]), ("Position: Kp", pm["Kp"]),
-        ("Position: Ki", pm["Ki"]),
-        ("Velocity (3.142), derived: lambda_2", vm["lam"]), ("Velocity, derived: Kp", vm["Kp"]),
-        ("Velocity, as printed: lambda_2", vm["printed_lam"]),
-        ("Velocity, as printed: Kp", vm["printed_Kp"]),
+        (["Regulator (3.116)-(3.117), n = 2, B = b e", sub("2")], sol2.K),
+        (["Kalman gain (3.120)-(3.121), n = 2, C = c e", sub("1"), sup("T"), ", G = B"], sol2.L),
+        (["Compensator denominator det(sI - A + BK + LC)"], sympy.Matrix([sol2.den])),
+        (["Position (3.135): lambda_3"], pm["lam"]), (["Position: Kp"], pm["Kp"]),
+        (["Position: Ki"], pm["Ki"]),
+        (["Velocity (3.142), derived: lambda_2"], vm["lam"]),
+        (["Velocity, derived: Kp"], vm["Kp"]),
+        (["Velocity, as printed: lambda_2"], vm["printed_lam"]),
+        (["Velocity, as printed: Kp"], vm["printed_Kp"]),
     ]
-    body = "".join(f"<li>{t}: <code>{_latex(e)}</code></li>" for t, e in items)
-    return (
-        "<p>LQG (Section 3.5): u = -K x&#770;, K = R<sup>-1</sup>B<sup>T</sup>P, "
-        "L = P<sub>e</sub>C<sup>T</sup>V<sup>-1</sup>; the compensator U(s) = -H(s)Y(s) with "
-        "H(s) = K(sI - A + BK + LC)<sup>-1</sup>L (3.128)/(3.133).  Closed forms from the "
-        "return-difference identities (derive/lqg.py), checked against scipy.</p>"
-        f"<ul>{body}</ul>"
-        "<p>The position formulas (3.135) are the exact coefficient match.  The printed velocity "
-        "formulas put tau(1 + K<sub>d</sub>) for tau + K K<sub>d</sub>, l<sub>1</sub> lambda_2 "
-        "for lambda_2 and drop a<sub>0</sub>.  A negative lambda (the thesis's -129.8462) means "
-        "the factor (s + lambda) is a right-half-plane pole.</p>"
-    )
+    return [
+        content.p("LQG (Section 3.5): u = -K x\u0302, K = R", sup("-1"), "B", sup("T"),
+                  "P, L = P", sub("e"), "C", sup("T"), "V", sup("-1"),
+                  "; the compensator U(s) = -H(s)Y(s) with H(s) = K(sI - A + BK + LC)",
+                  sup("-1"), "L (3.128)/(3.133).  Closed forms from the return-difference "
+                  "identities (derive/lqg.py), checked against scipy."),
+        content.ul(*[[*t, ": ", content.math(e)] for t, e in items]),
+        content.p("The position formulas (3.135) are the exact coefficient match.  The printed "
+                  "velocity formulas put tau(1 + K", sub("d"), ") for tau + K K", sub("d"),
+                  ", l", sub("1"), " lambda_2 for lambda_2 and drop a", sub("0"),
+                  ".  A negative lambda (the thesis's -129.8462) means the factor (s + lambda) "
+                  "is a right-half-plane pole."),
+    ]
 
 
 @study("ch3", "experimental", title="3.5-3.6.2 LQG-QRAWCP and the QUBE servo",
@@ -485,5 +483,5 @@ def experimental(s: dict) -> StudyOutput:
                 sims["cases"].index(key), ylabel)
         out.artifact(fid, "simulated-counterpart",
                      "hardware measurement; the printed gains simulated on the model (labelled)")
-    out.section("LQG and LQG-QRAWCP (derived)", _formulas_html())
+    out.section("LQG and LQG-QRAWCP (derived)", *_formulas())
     return out

@@ -25,6 +25,7 @@ from numeric import rips as nrips
 from numeric.indices import performance_indices
 from numeric.lqg import lqg
 from numeric.lqr import lqr
+from reports import content
 from reports.study import StudyOutput, decimate, pick, setting, study
 
 SETTINGS = {
@@ -259,19 +260,18 @@ def rips(s: dict) -> StudyOutput:
             "measurement)", res, 1)
     for fid in ("Figure 3.20", "Figure 3.21"):
         out.artifact(fid, "simulated-counterpart", reason)
-    out.section("RIPS model (Appendix B)", _model_html())
+    out.section("RIPS model (Appendix B)", _model())
     return out
 
 
-def _model_html() -> str:
-    return (
-        "<p>Euler-Lagrange model of the Furuta pendulum (Quanser's form (B.1)-(B.2), "
-        "&alpha; = 0 upright, the sign of &alpha; chosen so that the signs of (3.146) follow), "
-        "motor torque &tau; = k<sub>t</sub>(V<sub>m</sub> - k<sub>m</sub>&theta;')/R<sub>m</sub> "
-        "(B.3).  The printed (3.146) equals the derivation except the back-EMF column, which "
-        "is scaled by k<sub>m</sub>/R<sub>m</sub> once too often (A43, and A33 with a further "
-        "typo); (3.145) inherits that reading (d1), flips the sign of d3 and drops the "
-        "exponent of b2; a2 and a3 are exactly zero in the derivation.  (B.2) and (B.5)-(B.7) "
-        "hold only for &alpha; measured from the hanging position with the opposite sign "
-        "(table 'Appendix B equations').</p>"
-    )
+def _model() -> dict:
+    sub = content.sub
+    return content.p(
+        "Euler-Lagrange model of the Furuta pendulum (Quanser's form (B.1)-(B.2), α = 0 upright, "
+        "the sign of α chosen so that the signs of (3.146) follow), motor torque τ = k",
+        sub("t"), "(V", sub("m"), " - k", sub("m"), "θ')/R", sub("m"), " (B.3).  The printed "
+        "(3.146) equals the derivation except the back-EMF column, which is scaled by k",
+        sub("m"), "/R", sub("m"), " once too often (A43, and A33 with a further typo); (3.145) "
+        "inherits that reading (d1), flips the sign of d3 and drops the exponent of b2; a2 and "
+        "a3 are exactly zero in the derivation.  (B.2) and (B.5)-(B.7) hold only for α measured "
+        "from the hanging position with the opposite sign (table 'Appendix B equations').")

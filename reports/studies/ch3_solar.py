@@ -38,7 +38,6 @@ plus the output-disturbance case: 28 loops) runs the whole section.
 
 from __future__ import annotations
 
-import html
 import math
 
 import numpy as np
@@ -50,6 +49,7 @@ from numeric.qrawcp import design
 from numeric.signals import disturbance_3_103
 from numeric.simulate import PID, simulate
 from numeric.stepspecs import step_specs
+from reports import content
 from reports.study import StudyOutput, decimate, pick, setting, study
 
 CHAPTER = "ch3"
@@ -543,14 +543,13 @@ def solar_tracker(settings: dict) -> StudyOutput:
     out.artifact("Figure 3.5", "not-regenerable", "diagram (sun tracker layout)")
     out.artifact("Figure 3.6", "not-regenerable", "diagram (model of the solar tracker)")
 
-    out.section("QRAWCP design for the solar tracker (3.72)-(3.102)", _derivation_html(dc))
+    out.section("QRAWCP design for the solar tracker (3.72)-(3.102)", *_derivation(dc))
     return out
 
 
-def _derivation_html(dc: dict) -> str:
+def _derivation(dc: dict) -> list[dict]:
     co = dc["coefficients"]
     fp = dc["printed"].formulas
-    e = html.escape
     rows = [
         ("a4/b1, b2/b1, b3/b1", ", ".join(_fmt(co[k] / co["b1"]) for k in ("a4", "b2", "b3"))),
         ("K_l = [k1, k2, k3] (state order; printed reversed)", ", ".join(map(_fmt, dc["K_l"]))),
@@ -570,23 +569,33 @@ def _derivation_html(dc: dict) -> str:
         ("closed loop stable (corrected)", str(dc["corrected"].stable)),
     ]
     fc = dc["corrected"].formulas
-    formulas = (
-        "as printed (rule value: L = -lambda4 given by (3.95)-(3.96)):\n"
-        + "\n".join(f"  {e(k)} = {e(v)}" for k, v in fp.items())
-        + "\ncorrected (rule coefficient: L from the s^3 coefficient, lambda = -L + delta):\n"
-        + "\n".join(f"  {e(k)} = {e(v)}" for k, v in fc.items())
-    )
-    table = "\n".join(f"<tr><td>{e(a)}</td><td>{e(b)}</td></tr>" for a, b in rows)
-    return (
-        "<p>Plant (3.72) in monic form b0/(s^3 + a2 s^2 + a1 s + a0) with b0 = a4/b1, "
-        "a2 = b2/b1, a1 = b3/b1, a0 = b4/b1 = 0. LQR on (3.73) with B = e3, Q = I, "
-        f"R = {R_WEIGHT:g}; c_i = a_i + k_(i+1). The target (s + L)(s^3 + c2 s^2 + c1 s + c0), "
-        "L = -lambda4, is matched on s^2, s^1, s^0 only (three gains): (3.102) regenerated from "
-        "the polynomial product (the printed (3.91)-(3.101) algebra is garbled).</p>\n"
-        f"<pre>{formulas}</pre>\n<table>{table}</table>\n"
-        "<p>(3.95) as printed has the sign of b2/b1 wrong; the exact s^3 match puts the added "
-        "pole at c2 - b2/b1 = k3 &gt; 0 (right half plane), and delta = 1e4 moves it further "
-        "right: the correct-sign design is unstable. The thesis's gains are those of the added "
-        "pole at lambda4 = -2510 (rule value:-2510), which leaves the s^3 coefficient "
-        "unmatched.</p>"
-    )
+
+    def formulas(f: dict) -> dict:
+        names = {"Kp": "K_p", "Ki": "K_i", "Kd": "K_d", "L": "L", "lam": r"\lambda",
+                 "residual_s3": r"\text{residual}_{s^3}"}
+
+        def name(k: str) -> str:
+            return names.get(k, r"\mathrm{" + k.replace("_", r"\_") + "}")
+
+        return content.ul(*[content.math(tex=f"{name(k)} = {v}", text=f"{k} = {v}")
+                            for k, v in f.items()])
+
+    return [
+        content.p("Plant (3.72) in monic form b0/(s^3 + a2 s^2 + a1 s + a0) with b0 = a4/b1, "
+                  "a2 = b2/b1, a1 = b3/b1, a0 = b4/b1 = 0. LQR on (3.73) with B = e3, Q = I, "
+                  f"R = {R_WEIGHT:g}; c_i = a_i + k_(i+1). The target (s + L)(s^3 + c2 s^2 + "
+                  "c1 s + c0), L = -lambda4, is matched on s^2, s^1, s^0 only (three gains): "
+                  "(3.102) regenerated from the polynomial product (the printed (3.91)-(3.101) "
+                  "algebra is garbled)."),
+        content.p("As printed (rule value: L = -lambda4 given by (3.95)-(3.96)):"),
+        formulas(fp),
+        content.p("Corrected (rule coefficient: L from the s^3 coefficient, lambda = -L + "
+                  "delta):"),
+        formulas(fc),
+        content.table(["quantity", "value"], rows),
+        content.p("(3.95) as printed has the sign of b2/b1 wrong; the exact s^3 match puts the "
+                  "added pole at c2 - b2/b1 = k3 > 0 (right half plane), and delta = 1e4 moves "
+                  "it further right: the correct-sign design is unstable. The thesis's gains are "
+                  "those of the added pole at lambda4 = -2510 (rule value:-2510), which leaves "
+                  "the s^3 coefficient unmatched."),
+    ]

@@ -34,7 +34,6 @@ Our own code is only the assembly (candidate choice, tables, figures, the baseli
 from __future__ import annotations
 
 import functools
-import html
 import math
 
 import numpy as np
@@ -43,6 +42,7 @@ from numeric import qrawcp, sbl, tuning
 from numeric.adaptive import AdaptiveResult, simulate_adaptive
 from numeric.indices import performance_indices
 from numeric.simulate import PID, closed_loop_tf
+from reports import content
 from reports.study import StudyOutput, decimate, pick, setting, study
 
 CHAPTER = "ch4"
@@ -420,27 +420,28 @@ def baseline_share(idx: dict, names: list, q: str = "ISE") -> dict:
 
 
 def _baseline_section(out: StudyOutput, rows, s: dict) -> None:
-    lines = ["<p>The adaptive run starts from all weights 1, i.e. from the <em>sum</em> of the "
-             "candidates. The table shows, per index, the best single candidate, that fixed sum "
-             "(alpha = 0) and the adaptive run; <em>share</em> = (best - sum)/(best - adaptive) "
-             "is the part of the adaptive improvement the fixed sum already gives (above 1: the "
-             "fixed sum is better than the adaptive run). The last column is the modified "
-             f"policy of 4.4 (not printed; {html.escape(modified_description(s))}).</p>"
-             "<table><tr>"
-             "<th>example</th><th>index</th><th>best candidate</th><th>fixed sum</th>"
-             "<th>adaptive</th><th>share</th><th>modified (4.4)</th></tr>"]
+    em = content.em
+    table = []
     for ex, res, _ in rows:
         for q in INDICES:
             b = baseline_share(res["idx"], res["names"], q)
             share = "n/a" if b["share"] is None else f"{100 * b['share']:.0f} %"
             m = res["idx"]["modified"]
-            lines.append(f"<tr><td>{ex}</td><td>{q}</td><td>{_fmt(b['best'])}</td>"
-                         f"<td>{_fmt(b['sum'])}</td><td>{_fmt(b['adaptive'])}</td>"
-                         f"<td>{html.escape(share)}</td>"
-                         f"<td>{_fmt(None if m is None else m[q])}</td></tr>")
-    lines.append("</table>")
-    lines.append(_boundedness_html(rows, s))
-    out.section("Fixed-sum baseline: how much of the improvement is the sum", "".join(lines))
+            table.append([ex, q, _fmt(b["best"]), _fmt(b["sum"]), _fmt(b["adaptive"]), share,
+                          _fmt(None if m is None else m[q])])
+    out.section(
+        "Fixed-sum baseline: how much of the improvement is the sum",
+        content.p("The adaptive run starts from all weights 1, i.e. from the ", em("sum"),
+                  " of the candidates. The table shows, per index, the best single candidate, "
+                  "that fixed sum (alpha = 0) and the adaptive run; ", em("share"),
+                  " = (best - sum)/(best - adaptive) is the part of the adaptive improvement the "
+                  "fixed sum already gives (above 1: the fixed sum is better than the adaptive "
+                  "run). The last column is the modified policy of 4.4 (not printed; "
+                  f"{modified_description(s)})."),
+        content.table(["example", "index", "best candidate", "fixed sum", "adaptive", "share",
+                       "modified (4.4)"], table),
+        *_boundedness(rows, s),
+    )
 
 
 def boundedness(res: dict) -> dict:
@@ -482,28 +483,25 @@ def _rel(x, ref) -> str:
     return f" = {100 * (x / ref - 1):+.0f} % against the fixed sum's {ref:.4g}"
 
 
-def _boundedness_html(rows, s: dict) -> str:
-    lines = [f"<p><strong>Does the modified policy or the guard keep the runs bounded?</strong> "
-             f"Bounded = finite with max |y| &lt; {Y_BOUND:g} over the whole horizon "
-             f"(modified policy: {html.escape(modified_description(s))}; the guard on every "
-             "weight).</p>"
-             "<table><tr><th>example</th><th>run</th><th>bounded</th><th>max |y|</th>"
-             "<th>unbounded from t (s)</th><th>weights min .. max</th><th>final weights</th>"
-             "<th>final e</th><th>ISE</th></tr>"]
-    verdicts = []
+def _boundedness(rows, s: dict) -> list[dict]:
+    table, verdicts = [], []
     for ex, res, box in rows:
         bd = boundedness(res)
         fs = None if res["idx"]["sum"] is None else res["idx"]["sum"]["ISE"]
         for k in VARIANTS:
             b, label = bd[k], variant_label(k, s)
             td = "-" if b["t_div"] is None else f"{b['t_div']:.4g}"
-            lines.append(f"<tr><td>{ex}</td><td>{html.escape(label)}</td>"
-                         f"<td>{'yes' if b['ok'] else 'no'}</td><td>{b['max_y']:.4g}</td>"
-                         f"<td>{td}</td><td>{b['w_min']:.3g} .. {b['w_max']:.3g}</td>"
-                         f"<td>{_weights(b['w_end'])}</td><td>{_weights([b['e_end']])}</td>"
-                         f"<td>{_fmt(b['ISE'])}</td></tr>")
+            table.append([ex, label, "yes" if b["ok"] else "no", f"{b['max_y']:.4g}", td,
+                          f"{b['w_min']:.3g} .. {b['w_max']:.3g}", _weights(b["w_end"]),
+                          _weights([b["e_end"]]), _fmt(b["ISE"])])
         verdicts.append(
-            f"<li>{ex}: {_verdict(bd, fs, s)} Frozen-weight loops over the guard box: max "
-            f"Re(pole) = {box:.4g} ({'all stable' if box < 0 else 'NOT all stable'}).</li>")
-    lines.append("</table><ul>" + "".join(verdicts) + "</ul>")
-    return "".join(lines)
+            f"{ex}: {_verdict(bd, fs, s)} Frozen-weight loops over the guard box: max "
+            f"Re(pole) = {box:.4g} ({'all stable' if box < 0 else 'NOT all stable'}).")
+    return [
+        content.p(content.strong("Does the modified policy or the guard keep the runs bounded?"),
+                  f" Bounded = finite with max |y| < {Y_BOUND:g} over the whole horizon "
+                  f"(modified policy: {modified_description(s)}; the guard on every weight)."),
+        content.table(["example", "run", "bounded", "max |y|", "unbounded from t (s)",
+                       "weights min .. max", "final weights", "final e", "ISE"], table),
+        content.ul(*verdicts),
+    ]

@@ -42,7 +42,6 @@ case grid, statistics over seeds and perturbations, tables, figures and the base
 from __future__ import annotations
 
 import functools
-import html
 import math
 
 import numpy as np
@@ -56,6 +55,7 @@ from numeric.adaptive import (
 )
 from numeric.indices import performance_indices
 from numeric.sbl import is_stabilising
+from reports import content
 from reports.studies.ch5_robust import GAIN_NAMES, GAINS, INDICES, TABLE_5_1, pids
 from reports.studies.ch5_robust import approx_coefficients as robust_approx
 from reports.study import StudyOutput, decimate, setting, study
@@ -488,11 +488,10 @@ def adaptive_cips(s: dict) -> StudyOutput:
     _figures(out, s, runs)
     _text_claims(out, s, runs, chk)
     hw = _hardware(out, s)
-    out.section("Fixed-sum baseline: how much of the improvement is the sum",
-                _baseline_html(runs))
+    out.section("Fixed-sum baseline: how much of the improvement is the sum", *_baseline(runs))
     out.section("Raw policy: rounding sensitivity, divergence and the guarded run",
-                _divergence_html(s, runs, hw))
-    out.section("Candidates: checks of the inputs", _candidates_html(s, chk))
+                *_divergence(s, runs, hw))
+    out.section("Candidates: checks of the inputs", *_candidates_text(s, chk))
     return out
 
 
@@ -529,25 +528,25 @@ def _candidates(out: StudyOutput, s: dict) -> None:
     return chk
 
 
-def _candidates_html(s: dict, chk: dict) -> str:
-    rows = "".join(
-        f"<tr><td>{html.escape(LABELS[n])}</td>"
-        + "".join(f"<td>{chk[f'max_re/{n}/gain{g:g}']:.4f}</td>" for g in (0.4, 0.5, 2.0))
-        + "</tr>" for n in ("LQR", "SBL", "sum"))
-    return (
-        "<p>The SBL-PID pick (Kp1 = 6.9964, Ki1 = 0.2, Kd1 = 5; Kp2 = 50.3294, Ki2 = 5, Kd2 = 10) "
-        "stabilises each loop of 5.5.2.2 on its own (nominal approximated set, b1 = "
-        f"{chk['b1']:.4f}, b2 = {chk['b2']:.4f}, a3 = {chk['a3']:.4f}): cart "
-        f"{chk['cart_stable']}, angle {chk['angle_stable']}. Coupled exact linear loop, max "
-        f"real part of the poles: LQR-PID {chk['max_re/LQR']:.4f}, SBL-PID "
-        f"{chk['max_re/SBL']:.4f}, fixed sum {chk['max_re/sum']:.4f}; worst over the guard box "
-        f"{_v(s, 'guard')}^2 of frozen weights {chk['max_re/guard_box']:.4f}.</p>"
-        "<p>Under a constant input gain (max real part):</p><table><tr><th>controller</th>"
-        "<th>gain 0.4</th><th>gain 0.5</th><th>gain 2</th></tr>" + rows + "</table>"
-        "<p>Case 3 of the text says LQR-PID [1] alone loses stability at gain 0.4; on the exact "
-        "linear model it "
-        + ("does not (negative max real part above)" if chk["max_re/LQR/gain0.4"] < 0 else
-           "does (non-negative max real part above)") + ".</p>")
+def _candidates_text(s: dict, chk: dict) -> list[dict]:
+    rows = [[LABELS[n]] + [f"{chk[f'max_re/{n}/gain{g:g}']:.4f}" for g in (0.4, 0.5, 2.0)]
+            for n in ("LQR", "SBL", "sum")]
+    return [
+        content.p(
+            "The SBL-PID pick (Kp1 = 6.9964, Ki1 = 0.2, Kd1 = 5; Kp2 = 50.3294, Ki2 = 5, "
+            "Kd2 = 10) stabilises each loop of 5.5.2.2 on its own (nominal approximated set, "
+            f"b1 = {chk['b1']:.4f}, b2 = {chk['b2']:.4f}, a3 = {chk['a3']:.4f}): cart "
+            f"{chk['cart_stable']}, angle {chk['angle_stable']}. Coupled exact linear loop, max "
+            f"real part of the poles: LQR-PID {chk['max_re/LQR']:.4f}, SBL-PID "
+            f"{chk['max_re/SBL']:.4f}, fixed sum {chk['max_re/sum']:.4f}; worst over the guard "
+            f"box {_v(s, 'guard')}^2 of frozen weights {chk['max_re/guard_box']:.4f}."),
+        content.p("Under a constant input gain (max real part):"),
+        content.table(["controller", "gain 0.4", "gain 0.5", "gain 2"], rows),
+        content.p("Case 3 of the text says LQR-PID [1] alone loses stability at gain 0.4; on the "
+                  "exact linear model it "
+                  + ("does not (negative max real part above)" if chk["max_re/LQR/gain0.4"] < 0
+                     else "does (non-negative max real part above)") + "."),
+    ]
 
 
 def _tables(out: StudyOutput, s: dict, runs: dict, ens: dict) -> None:
@@ -865,7 +864,7 @@ def baseline_counts(runs: dict, c: str) -> dict:
     return n
 
 
-def _baseline_html(runs: dict) -> str:
+def _baseline(runs: dict) -> list[dict]:
     summary = []
     for c in FIG_CASES:
         n = baseline_counts(runs, c)
@@ -876,29 +875,15 @@ def _baseline_html(runs: dict) -> str:
                f"(median of the bounded runs of its ensemble) beats the best candidate in "
                f"{n['raw<best']}/{n['cells']} cells and the fixed sum in "
                f"{n['raw<sum']}/{n['cells']}")
-        summary.append(
-            f"<li><b>{html.escape(CASE_LABELS[c])}</b>: the fixed sum beats the best single "
+        summary.append([
+            content.strong(CASE_LABELS[c]),
+            f": the fixed sum beats the best single "
             f"candidate in {n['sum<best']}/{n['cells']} cells (ISE x {rel['x']:+.0f} %, ISE θ "
             f"{rel['theta']:+.0f} % against the best candidate); the raw adaptive run {raw}; the "
             f"guarded run beats the best candidate in {n['guarded<best']}/{n['cells']} and the "
-            f"fixed sum in {n['guarded<sum']}/{n['cells']}.</li>")
-    lines = ["<p>In plain terms (regenerated values; cells = x and θ times ISE, IAE, ITSE, "
-             "ITAE; disturbance case: means over the seeds; the raw adaptive law: medians over "
-             "the bounded runs of its ensemble, 'Table 5.12 ensemble'):</p><ul>"
-             + "".join(summary)
-             + "</ul><p>The printed Table 5.12 is to be read against this: the adaptive run "
-             "starts from the fixed sum, so any improvement the sum gives is not the policy's. "
-             "The rows below give the numbers per cell.</p>",
-             "<p>The adaptive run starts from w = (1, 1), i.e. from the <em>sum</em> of the "
-             "two candidate designs (one two-loop PID with the summed gains). Per case, signal "
-             "and index: the best single candidate, the fixed sum (alpha = 0), the raw adaptive "
-             "run and the guarded run; <em>share</em> = (best − sum)/(best − adaptive), the part "
-             "of the adaptive improvement over the best candidate that the fixed sum already "
-             "gives (above 100 %: the fixed sum is better than the adaptive run; n/a: the "
-             "adaptive run is not better than the best candidate, or diverged).</p>"
-             "<table><tr><th>case</th><th>signal</th><th>index</th><th>best candidate</th>"
-             "<th>fixed sum</th><th>adaptive (raw)</th><th>share</th><th>guarded</th>"
-             "<th>share</th><th>sum vs best</th></tr>"]
+            f"fixed sum in {n['guarded<sum']}/{n['cells']}."])
+    em = content.em
+    table = []
     for c in FIG_CASES:
         for sig in SIGNALS:
             for q in INDICES:
@@ -906,26 +891,40 @@ def _baseline_html(runs: dict) -> str:
                 sh = {v: "n/a" if b[f"share/{v}"] is None else f"{100 * b[f'share/{v}']:.0f} %"
                       for v in ("proposed", "guarded")}
                 rel = 100 * (b["sum"] / b["best"] - 1) if math.isfinite(b["sum"]) else math.inf
-                lines.append(
-                    f"<tr><td>{html.escape(CASE_LABELS[c])}</td><td>{sig}</td><td>{q}</td>"
-                    f"<td>{_fmt(b['best'])}</td><td>{_fmt(b['sum'])}</td>"
-                    f"<td>{_fmt(b['proposed'])}</td><td>{sh['proposed']}</td>"
-                    f"<td>{_fmt(b['guarded'])}</td><td>{sh['guarded']}</td>"
-                    f"<td>{rel:+.0f} %</td></tr>")
-    lines.append("</table>")
-    return "".join(lines)
+                table.append([CASE_LABELS[c], sig, q, _fmt(b["best"]), _fmt(b["sum"]),
+                              _fmt(b["proposed"]), sh["proposed"], _fmt(b["guarded"]),
+                              sh["guarded"], f"{rel:+.0f} %"])
+    return [
+        content.p("In plain terms (regenerated values; cells = x and θ times ISE, IAE, ITSE, "
+                  "ITAE; disturbance case: means over the seeds; the raw adaptive law: medians "
+                  "over the bounded runs of its ensemble, 'Table 5.12 ensemble'):"),
+        content.ul(*summary),
+        content.p("The printed Table 5.12 is to be read against this: the adaptive run starts "
+                  "from the fixed sum, so any improvement the sum gives is not the policy's. The "
+                  "rows below give the numbers per cell."),
+        content.p("The adaptive run starts from w = (1, 1), i.e. from the ", em("sum"), " of the "
+                  "two candidate designs (one two-loop PID with the summed gains). Per case, "
+                  "signal and index: the best single candidate, the fixed sum (alpha = 0), the "
+                  "raw adaptive run and the guarded run; ", em("share"), " = (best − sum)/(best "
+                  "− adaptive), the part of the adaptive improvement over the best candidate "
+                  "that the fixed sum already gives (above 100 %: the fixed sum is better than "
+                  "the adaptive run; n/a: the adaptive run is not better than the best "
+                  "candidate, or diverged)."),
+        content.table(["case", "signal", "index", "best candidate", "fixed sum",
+                       "adaptive (raw)", "share", "guarded", "share", "sum vs best"], table),
+    ]
 
 
-def _divergence_html(s: dict, runs: dict, hw: dict) -> str:
+def _divergence(s: dict, runs: dict, hw: dict) -> list[dict]:
     e = _v(s, "ensemble")
     fates = []
     for c in e["cases"]:
         members = runs[("ensemble", c)]
         st = ensemble_stats(members, "theta", "ISE")
-        fates.append(f"<li>{html.escape(CASE_LABELS[c])}: {st['diverged']} of {st['n']} runs "
+        fates.append(f"{CASE_LABELS[c]}: {st['diverged']} of {st['n']} runs "
                      f"diverge" + ("" if st["diverged"] == st["n"] else
                                    f"; ISE θ of the bounded runs in [{st['min']:.4g}, "
-                                   f"{st['max']:.4g}], median {st['median']:.4g}") + "</li>")
+                                   f"{st['max']:.4g}], median {st['median']:.4g}"))
     items = []
     for key, r in list(runs.items()) + list(hw.items()):
         v, c = key
@@ -935,10 +934,10 @@ def _divergence_html(s: dict, runs: dict, hw: dict) -> str:
         nd = sum(x["idx"] is None for x in rs)
         if nd:
             first = next(x for x in rs if x["idx"] is None)
-            items.append(f"<li>{html.escape(LABELS[v])}, {html.escape(c)}: {nd}/{len(rs)} runs "
-                         f"diverged; {html.escape(divergence(first))}</li>")
-    body = "".join(items) or "<li>no run diverged</li>"
-    return ("<p>The raw policy (alpha = 1, w = (1, 1), (5.160)-(5.161) as the ratio-of-rates "
+            items.append(f"{LABELS[v]}, {c}: {nd}/{len(rs)} runs diverged; {divergence(first)}")
+    return [
+        content.p(
+            "The raw policy (alpha = 1, w = (1, 1), (5.160)-(5.161) as the ratio-of-rates "
             "rule) divides by di/dt; each zero crossing of di/dt gives a large update (bounded "
             f"only by the regularisation eps = {_v(s, 'eps'):g}), and a weight that leaves the "
             "stabilising set makes the blended loop diverge (ERRATA: ψ > 0 is not sufficient). "
@@ -948,8 +947,11 @@ def _divergence_html(s: dict, runs: dict, hw: dict) -> str:
             "are therefore statistics over an ensemble (setting 'ensemble': θ(0) + k·"
             f"{e['theta0_step']:g} rad, k = -{e['k_max']}..{e['k_max']}, with disturbance k = "
             f"-{e['k_max_dist']}..{e['k_max_dist']} per seed; diverged: {e['diverged']}), "
-            "never one run's fate:</p><ul>" + "".join(fates) + "</ul>"
-            "<p>The runs of the figures and of the hardware counterpart are single "
-            "realisations (θ(0) exactly as stated); those that diverge:</p><ul>" + body +
-            f"</ul><p>The guarded run clips both weights to {_v(s, 'guard')} after each "
-            "update (our addition, not in the thesis).</p>")
+            "never one run's fate:"),
+        content.ul(*fates),
+        content.p("The runs of the figures and of the hardware counterpart are single "
+                  "realisations (θ(0) exactly as stated); those that diverge:"),
+        content.ul(*(items or ["no run diverged"])),
+        content.p(f"The guarded run clips both weights to {_v(s, 'guard')} after each update "
+                  "(our addition, not in the thesis)."),
+    ]

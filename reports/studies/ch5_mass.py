@@ -31,12 +31,11 @@ Reads like the section:
 
 from __future__ import annotations
 
-import html
-
 import numpy as np
 import sympy as sp
 
 from derive import cips_mass as cm
+from reports import content
 from reports.study import StudyOutput, decimate, pick, setting, study
 
 CHAPTER = "ch5"
@@ -236,7 +235,7 @@ def mass_analysis(settings: dict) -> StudyOutput:
             "exact": bounds(gains, "exact", g, ka),
             "printed": printed_reading(gains),
         }
-    html_rows = []
+    mass_rows = []
     for ctl in CONTROLLERS:
         e = EQ[ctl]
         r, rp, rx = res[ctl]["approx"], res[ctl]["printed"], res[ctl]["exact"]
@@ -291,35 +290,36 @@ def mass_analysis(settings: dict) -> StudyOutput:
                   note="text after (5.55): the maximum additional mass")
         out.value(f"S5.4.1/{ctl}/dMc_margin", ivhi - MC0, settings=bset,
                   note="5.4.1 (iii): 'the stability margin ... Delta M_c <'")
-        html_rows.append(
-            f"<tr><td>{LABELS[ctl]}</td><td>{html.escape(', '.join(pq))}</td>"
-            f"<td>{', '.join(_fmt(v) for v in rp['quad'])}</td>"
-            f"<td>{', '.join(_fmt(v) for v in r['quad'])}</td>"
-            f"<td>{_fmt(lo_p)}, {_fmt(hi_p)}</td><td>{_fmt(lo_c)}, {_fmt(hi_c)}</td>"
-            f"<td>({_fmt(ivlo)}, {_fmt(ivhi)})</td>"
-            f"<td>({_fmt(rx['intervals'][0][0])}, {_fmt(rx['intervals'][0][1])})</td></tr>")
+        mass_rows.append([
+            LABELS[ctl], ", ".join(pq), ", ".join(_fmt(v) for v in rp["quad"]),
+            ", ".join(_fmt(v) for v in r["quad"]), f"{_fmt(lo_p)}, {_fmt(hi_p)}",
+            f"{_fmt(lo_c)}, {_fmt(hi_c)}", f"({_fmt(ivlo)}, {_fmt(ivhi)})",
+            f"({_fmt(rx['intervals'][0][0])}, {_fmt(rx['intervals'][0][1])})"])
 
     loop = cm.loop_polynomial(cm.GAINS_LQR, "approx", {"g": g, "ka": ka})
     cond = cm.s1_condition(loop)
-    coeff_html = "".join(
-        f"<li>p{5 - i} = {html.escape(str(sp.sympify(c).evalf(6)))}</li>"
-        for i, c in enumerate(loop.coeffs))
+    sub, sup = content.sub, content.sup
     out.section(
         "5.4 Cart-mass bounds: printed, as-printed reading, corrected",
-        "<p>The quintic (5.22) with M<sub>c</sub> symbolic (approximated model, ka = 15, "
-        "g = 9.81), for the LQR-PID (5.17):</p><ul>" + coeff_html + "</ul>"
-        "<p>s<sup>1</sup>-row condition (corrected (5.30)): f(M<sub>c</sub>) = "
-        "p2 &Theta; &Gamma; &minus; p4 &Gamma;<sup>2</sup> &minus; p0 &Theta;<sup>2</sup> = "
-        + html.escape(str(cond.f.as_expr().evalf(6))) + "</p>"
-        "<table><tr><th>controller</th><th>printed quadratic</th><th>as-printed reading "
-        "(no ka, g = 9.8)</th><th>corrected quadratic</th><th>printed roots</th>"
-        "<th>corrected roots</th><th>Hurwitz set (approx)</th><th>Hurwitz set (exact)</th>"
-        "</tr>" + "".join(html_rows) + "</table>"
-        "<p>The condition is homogeneous (any positive multiple has the same roots), so the "
-        "printed magnitudes 10<sup>30</sup>/10<sup>50</sup> depend on an unstated scaling; the "
-        "normalised forms (5.37)/(5.47) differ from the corrected ones and from every reading "
-        "tried (ka omitted, ka on b1 or b2 only, g = 9.8, K<sub>p1</sub> = 44.3, "
-        "&sigma; = J).</p>",
+        content.p("The quintic (5.22) with M", sub("c"), " symbolic (approximated model, "
+                  "ka = 15, g = 9.81), for the LQR-PID (5.17):"),
+        content.ul(*[content.equation(f"p{5 - i}", sp.sympify(c).evalf(6),
+                                      lhs_tex=f"p_{{{5 - i}}}")
+                     for i, c in enumerate(loop.coeffs)]),
+        content.p("s", sup("1"), "-row condition (corrected (5.30)): ",
+                  content.math(cond.f.as_expr().evalf(6),
+                               tex=r"f(M_c) = p_2 \Theta \Gamma - p_4 \Gamma^2 - p_0 \Theta^2 = "
+                               + sp.latex(cond.f.as_expr().evalf(6)),
+                               text="f(M_c) = p2 Θ Γ − p4 Γ^2 − p0 Θ^2 = "
+                               + sp.sstr(cond.f.as_expr().evalf(6)))),
+        content.table(["controller", "printed quadratic", "as-printed reading (no ka, g = 9.8)",
+                       "corrected quadratic", "printed roots", "corrected roots",
+                       "Hurwitz set (approx)", "Hurwitz set (exact)"], mass_rows),
+        content.p("The condition is homogeneous (any positive multiple has the same roots), so "
+                  "the printed magnitudes 10", sup("30"), "/10", sup("50"), " depend on an "
+                  "unstated scaling; the normalised forms (5.37)/(5.47) differ from the "
+                  "corrected ones and from every reading tried (ka omitted, ka on b1 or b2 only, "
+                  "g = 9.8, K", sub("p1"), " = 44.3, σ = J)."),
     )
 
     # ---- Figure 5.3: stability along M_c ------------------------------------------------------

@@ -12,10 +12,9 @@
 
 from __future__ import annotations
 
-import html
-
 import sympy as sp
 
+from reports import content
 from reports.study import StudyOutput, pick, setting, study
 
 CHAPTER = "ch5"
@@ -47,9 +46,12 @@ def _eq_key(eq: str) -> tuple:
     return (chapter.isalpha(), chapter, num, rest)
 
 
-def _short(text: str, n: int = 160) -> str:
-    text = " ".join(str(text).split())
-    return text if len(text) <= n else text[: n - 3] + "..."
+def _formula(row: dict, side: str):
+    """A cell of the comparison table: the formula in full (LaTeX and its plain text), or the
+    text where that side is not a formula ("residual on the derived motion")."""
+    tex = row.get(f"{side}_latex")
+    text = " ".join(str(row[side]).split())
+    return text if tex is None else content.math(tex=tex, text=text)
 
 
 @study("ch5", "model", title="5.3 Mathematical modelling of CIPS (and Appendix A)",
@@ -93,8 +95,8 @@ def cips_model(settings: dict) -> StudyOutput:
         ok = bool(r["correct"])
         verdicts["correct" if ok else "wrong"] += 1
         rows.append([f"({r['eq']})", "correct" if ok else "WRONG", r.get("convention", ""),
-                     _short(r["printed"]), _short(r["derived"]),
-                     "0" if ok else _short(r["difference"]), _short(r.get("note", ""), 240)])
+                     _formula(r, "printed"), _formula(r, "derived"),
+                     "0" if ok else _formula(r, "difference"), " ".join(r.get("note", "").split())])
     out.table(
         "S5.3 printed vs derived", "Printed model equations (5.1)-(5.16), (5.147)-(5.150), "
         "(5.170), (A.1)-(A.11) vs derived (SymPy)",
@@ -116,9 +118,8 @@ def cips_model(settings: dict) -> StudyOutput:
         c = cips.coefficients(set_, "u")
         named = cips.named_coefficients(set_, "u")
         crow.append([set_] + [{"value": float(c[k].xreplace(sub))} for k in ("b1", "b2", "a2")])
-        formulas.append(
-            f"<li>{set_}: " + ", ".join(
-                f"{k} = {html.escape(str(named[k]))}" for k in ("b1", "b2", "a2")) + "</li>")
+        formulas.append([f"{set_}: "] + [part for k in ("b1", "b2", "a2") for part in (
+            ", " if k != "b1" else "", content.equation(k, named[k], lhs_tex=f"{k[0]}_{k[1]}"))])
     out.table(
         "S5.3 coefficients", "Plant coefficients at Table 5.1 (g = 9.81, ka = 15)",
         ["set", "b1", "b2", "a2"], crow,
@@ -127,8 +128,9 @@ def cips_model(settings: dict) -> StudyOutput:
     )
     out.section(
         "5.3 Coefficient sets (derived by SymPy)",
-        "<ul>" + "".join(formulas) + "</ul><p>The full exact transfer functions (5.5)-(5.6) "
-        "keep the zero of x/F at s^2 = m g l/sigma; the approximated set cancels it against "
-        "the pendulum pole (m^2 l^2 = 0.0085 neglected).</p>",
+        content.ul(*formulas),
+        content.p("The full exact transfer functions (5.5)-(5.6) keep the zero of x/F at s^2 = "
+                  "m g l/sigma; the approximated set cancels it against the pendulum pole "
+                  "(m^2 l^2 = 0.0085 neglected)."),
     )
     return out

@@ -35,7 +35,6 @@ Our own code is the assembly of the section (the simulators are :mod:`numeric.ad
 from __future__ import annotations
 
 import functools
-import html
 import json
 
 import numpy as np
@@ -47,6 +46,7 @@ from numeric import adaptive as na
 from numeric import ensemble
 from numeric.cips import closed_loop_poles
 from numeric.indices import performance_indices
+from reports import content
 from reports.studies.ch5_robust import GAINS, pids
 from reports.studies.ch5_robust import SETTINGS as ROBUST_SETTINGS
 from reports.study import StudyOutput, decimate, setting, study
@@ -495,24 +495,28 @@ def _psi_section(out: StudyOutput, s: dict) -> None:
                 if np.any((m["col"][k] <= 0) & psi_pos & ~stable)]
     wmax_bad = float(max(W1[bad].max(), W2[bad].max())) if bad.any() else 0.0
     out.section("5.5.3.1: ψ > 0 is necessary, not sufficient",
-                _psi_html(smap, cmp, rows, bad_rows, wmax_bad))
+                *_psi(smap, cmp, rows, bad_rows, wmax_bad))
 
 
-def _psi_html(smap, cmp, rows, bad_rows, wmax_bad) -> str:
-    d = "".join(f"<li>{n} = {html.escape(str(sp.N(v, 6)))}</li>" for n, v in smap.deltas.items())
+def _psi(smap, cmp, rows, bad_rows, wmax_bad) -> list[dict]:
+    sub = content.sub
     vals = {r[0]: r[1]["value"] if isinstance(r[1], dict) else r[1] for r in rows}
-    return (
-        "<p>(5.163) is derived as the numerator of 1 − P1 (w1 C<sub>11</sub> + w2 C<sub>21</sub>)"
-        " + P2 (w1 C<sub>12</sub> + w2 C<sub>22</sub>) times s³(s² − a2); the printed δ's "
-        f"{'agree' if cmp['match'] else 'do not agree'} with it symbolically. With the two "
-        f"candidates it is:</p><ul>{d}</ul><p>ψ is the s¹ entry of the Routh array; the thesis "
-        "checks only ψ &gt; 0 and concludes stability on [0, 1]². On the grid ψ &gt; 0 at "
-        f"{vals['ψ > 0']} of {vals['grid points in (0, 1]^2']} points, but the loop is Routh-"
-        f"stable at only {vals['Routh-stable (every first-column entry > 0)']}: at "
-        f"{vals['ψ > 0 but unstable']} points ψ &gt; 0 while the {', '.join(bad_rows) or '-'} "
-        f"entry is not positive (all of them with max(w1, w2) &le; {wmax_bad:.3g}). The Routh "
-        "verdict agrees with "
-        f"the numeric roots at {vals['Routh verdict = numeric-roots verdict']} points.</p>")
+    return [
+        content.p("(5.163) is derived as the numerator of 1 − P1 (w1 C", sub("11"), " + w2 C",
+                  sub("21"), ") + P2 (w1 C", sub("12"), " + w2 C", sub("22"), ") times "
+                  "s³(s² − a2); the printed δ's "
+                  f"{'agree' if cmp['match'] else 'do not agree'} with it symbolically. With "
+                  "the two candidates it is:"),
+        content.ul(*[content.equation(n, sp.N(v, 6)) for n, v in smap.deltas.items()]),
+        content.p("ψ is the s¹ entry of the Routh array; the thesis checks only ψ > 0 and "
+                  "concludes stability on [0, 1]². On the grid ψ > 0 at "
+                  f"{vals['ψ > 0']} of {vals['grid points in (0, 1]^2']} points, but the loop "
+                  f"is Routh-stable at only {vals['Routh-stable (every first-column entry > 0)']}"
+                  f": at {vals['ψ > 0 but unstable']} points ψ > 0 while the "
+                  f"{', '.join(bad_rows) or '-'} entry is not positive (all of them with "
+                  f"max(w1, w2) ≤ {wmax_bad:.3g}). The Routh verdict agrees with the numeric "
+                  f"roots at {vals['Routh verdict = numeric-roots verdict']} points."),
+    ]
 
 
 def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
@@ -603,25 +607,24 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
                          {"value": v["max"]}])
     out.table("Table 5.16 noise", f"ISE with the Gaussian input disturbance over seeds {seeds}",
               ["policy", "signal", "mean", "min", "max"], rows)
-    out.section("5.5.3.2: what the regenerated tables say", _tables_html(R, pct, seeds))
+    out.section("5.5.3.2: what the regenerated tables say", *_tables_text(R, pct, seeds))
 
 
 def _fmt(v) -> str:
     return "unbounded" if not np.isfinite(v) else f"{v:.4g}"
 
 
-def _tables_html(R, pct, seeds) -> str:
-    lines = ["<p>ISE of x per case: the modified policy, the existing logic [2] as the thesis "
-             "runs it (raw law, α = 1, no guard), the same law guarded like the modified policy, "
-             "and the fixed sum of the two candidates (α = 0: the starting controller of every "
-             "adaptive run).</p><table><tr><th>case</th>"]
-    lines += [f"<th>{html.escape(POLICIES[p])}</th>" for p in POLICIES]
-    lines.append("<th>printed formula (%)</th></tr>")
-    for case in CASES:
-        lines.append(f"<tr><td>{html.escape(CASE_LABELS[case])}</td>")
-        for p in POLICIES:
-            lines.append(f"<td>{_fmt(policy_cell(R, p, case, 'x', 'ISE', seeds))}</td>")
-        lines.append(f"<td>{_fmt(pct[case])}</td></tr>")
+def _tables_text(R, pct, seeds) -> list[dict]:
+    table = [[CASE_LABELS[case]]
+             + [_fmt(policy_cell(R, p, case, "x", "ISE", seeds)) for p in POLICIES]
+             + [_fmt(pct[case])] for case in CASES]
+    out = [
+        content.p("ISE of x per case: the modified policy, the existing logic [2] as the thesis "
+                  "runs it (raw law, α = 1, no guard), the same law guarded like the modified "
+                  "policy, and the fixed sum of the two candidates (α = 0: the starting "
+                  "controller of every adaptive run)."),
+        content.table(["case", *POLICIES.values(), "printed formula (%)"], table),
+    ]
     idx = R["idx"]
     div = [CASE_LABELS[c] for c in CASES
            if not np.isfinite(policy_cell(R, "existing", c, "x", "ISE", seeds))]
@@ -630,15 +633,16 @@ def _tables_html(R, pct, seeds) -> str:
     rel = [table_cell(idx["modified"], c, "x", "ISE", seeds)
            / table_cell(idx["sum"], c, "x", "ISE", seeds) - 1.0 for c in CASES]
     rel = [r for r in rel if np.isfinite(r)]
-    lines.append(f"</table><p>The existing logic (α = 1) is a statistic over its ensemble "
-                 f"(the median of the bounded runs); every run diverges in: "
-                 f"{html.escape(', '.join(div) or 'no case')} (its percentage is then 0); some "
-                 f"runs diverge in: {html.escape(', '.join(part) or 'no case')}. "
-                 "ISE of x of the modified policy relative to the fixed sum: "
-                 f"{min(rel) * 100:+.1f} % to {max(rel) * 100:+.1f} % over the bounded cases "
-                 "(negative: the modified policy is better than the sum of the candidates "
-                 "it starts from).</p>" if rel else "</table>")
-    return "".join(lines)
+    if rel:
+        out.append(content.p(
+            "The existing logic (α = 1) is a statistic over its ensemble (the median of the "
+            f"bounded runs); every run diverges in: {', '.join(div) or 'no case'} (its "
+            f"percentage is then 0); some runs diverge in: {', '.join(part) or 'no case'}. "
+            "ISE of x of the modified policy relative to the fixed sum: "
+            f"{min(rel) * 100:+.1f} % to {max(rel) * 100:+.1f} % over the bounded cases "
+            "(negative: the modified policy is better than the sum of the candidates it starts "
+            "from)."))
+    return out
 
 
 def _panels(t, series_of, keys, labels) -> list[dict]:

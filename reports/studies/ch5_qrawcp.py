@@ -28,7 +28,6 @@ Reads like the section:
 from __future__ import annotations
 
 import functools
-import html
 
 import numpy as np
 import scipy.optimize
@@ -37,6 +36,7 @@ import sympy
 from derive import simo
 from numeric import cips
 from numeric.qrawcp import solve_simo
+from reports import content
 from reports.studies import ch5_robust as robust
 from reports.study import StudyOutput, setting, study
 
@@ -317,7 +317,7 @@ def qrawcp_cips(s: dict) -> StudyOutput:
                     "case: both are shown. The ideal derivative with output noise would "
                     "differentiate the noise steps (impulses) and is not simulated.")
     out.artifact("Figure 5.42", "regenerated")
-    out.section("QRAWCP-PID for the CIPS (5.169)-(5.178)", _html(c, p, pr, co, same, typo))
+    out.section("QRAWCP-PID for the CIPS (5.169)-(5.178)", *_text(c, p, pr, co, same, typo))
     return out
 
 
@@ -327,19 +327,20 @@ def _poles(z) -> str:
                      for v in z)
 
 
-def _html(c, p, pr, co, same, typo) -> str:
-    e = html.escape
-    return (
-        f"<p>Exact nominal coefficients: b1 = {c['b1']:.4f}, b2 = {c['b2']:.4f}, "
-        f"a2 = {c['a2']:.4f}. (5.170) equals the derived numerator of (5.169): "
-        f"{same['direct']}; and the SIMO polynomial (3.36) with a10 = a11 = a21 = 0, a20 = -a2, "
-        f"b1 -> -b1: {same['simo']}.</p>"
-        f"<p>LQR quartic (5.171) with Q = I, R = 1: s^4 + {p[1]:.4f} s^3 + {p[2]:.4f} s^2 + "
-        f"{p[3]:.4f} s + {p[4]:.4f}. With Kd1 = {KD[0]}, Kd2 = {KD[1]:g} the s^4 coefficient "
-        f"fixes the added pole at {co['lam5']:.4f} (corrected); (5.174) as printed gives "
-        f"λ5 = {pr['lam5']:.4f} in the factor (s + λ5), a pole at {-pr['lam5']:.4f}.</p>"
-        f"<p>{e('Corrected gains: ')}"
-        + ", ".join(f"{n} = {g:.4f}" for n, g in zip(GAIN_NAMES, co["gains"], strict=True))
-        + f". [1]'s rule gives Kp1 = {typo['Kp1']:.4f} for the cited LQR-PID: the printed 44.3 "
-        "of (5.179) is a typo for 43.3.</p>"
-    )
+def _text(c, p, pr, co, same, typo) -> list[dict]:
+    return [
+        content.p(f"Exact nominal coefficients: b1 = {c['b1']:.4f}, b2 = {c['b2']:.4f}, "
+                  f"a2 = {c['a2']:.4f}. (5.170) equals the derived numerator of (5.169): "
+                  f"{same['direct']}; and the SIMO polynomial (3.36) with a10 = a11 = a21 = 0, "
+                  f"a20 = -a2, b1 -> -b1: {same['simo']}."),
+        content.p(f"LQR quartic (5.171) with Q = I, R = 1: s^4 + {p[1]:.4f} s^3 + {p[2]:.4f} s^2 "
+                  f"+ {p[3]:.4f} s + {p[4]:.4f}. With Kd1 = {KD[0]}, Kd2 = {KD[1]:g} the s^4 "
+                  f"coefficient fixes the added pole at {co['lam5']:.4f} (corrected); (5.174) as "
+                  f"printed gives λ5 = {pr['lam5']:.4f} in the factor (s + λ5), a pole at "
+                  f"{-pr['lam5']:.4f}."),
+        content.p("Corrected gains: "
+                  + ", ".join(f"{n} = {g:.4f}" for n, g in zip(GAIN_NAMES, co["gains"],
+                                                               strict=True))
+                  + f". [1]'s rule gives Kp1 = {typo['Kp1']:.4f} for the cited LQR-PID: the "
+                  "printed 44.3 of (5.179) is a typo for 43.3."),
+    ]

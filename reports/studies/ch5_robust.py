@@ -36,7 +36,6 @@ simulators are the shared modules'.
 from __future__ import annotations
 
 import functools
-import html
 
 import numpy as np
 import sympy
@@ -48,6 +47,7 @@ from numeric.indices import performance_indices
 from numeric.kharitonov import IntervalPlant, box_check, combined_polynomials, loop_intervals
 from numeric.sbl import AffineLoop, common_stable_region, stable_region
 from numeric.simulate import PID
+from reports import content
 from reports.study import StudyOutput, decimate, setting, study
 
 CHAPTER = "ch5"
@@ -680,7 +680,7 @@ def perturbed_cips(s: dict) -> StudyOutput:
 
     _nonlinear(out, s)
 
-    out.section("Kharitonov + SBL for the perturbed CIPS", _html(sb, rows10, rows20, verdicts))
+    out.section("Kharitonov + SBL for the perturbed CIPS", *_text(sb, rows10, rows20, verdicts))
     return out
 
 
@@ -758,28 +758,28 @@ def _fmt(x: float, d: int = 5) -> str:
     return f"{x:.{d}f}"
 
 
-def _html(sb: dict, rows10: list, rows20: list, verdicts: dict) -> str:
+def _text(sb: dict, rows10: list, rows20: list, verdicts: dict) -> list[dict]:
     n20 = sum(r["remark"] != "Stable" for r in rows20)
     bad20 = ", ".join(r["eq"] for r in rows20 if r["remark"] != "Stable")
     tb = verdicts["SBL"]["result"]
     t10 = verdicts["SBL10"]["result"]
-    return (
-        "<p>Interval coefficients (5.112), each parameter occurrence bounded on its own, "
-        "δ = 20 % of M, m, L and J (δ_J is needed and not in Table 5.5): "
-        f"b1 ∈ [{_fmt(sb['x1'], 4)}, {_fmt(sb['y1'], 4)}], "
-        f"b2 ∈ [{_fmt(sb['x2'], 4)}, {_fmt(sb['y2'], 4)}], "
-        f"a3 ∈ [{_fmt(sb['x3'], 4)}, {_fmt(sb['y3'], 4)}].</p>"
-        "<p>Table 5.6 is (D1 D2 − N1 D2 + N2 D1)/s of the Kharitonov polynomials K = N + D of "
-        "the two loops (the thesis's '1 − {P1C1} + {P2C2}'); it reproduces digit for digit with "
-        f"±10 % perturbations. At the ±20 % of the text {n20} of the 16 are unstable "
-        f"({html.escape(bad20)}: negative constant terms).</p>"
-        "<p>Neither is the characteristic polynomial of the coupled loop 1 − P1 C1 + P2 C2 = 0. "
-        f"Over the ±20 % parameter box that loop is unstable at {tb.n_unstable_vertices} of "
-        f"{tb.n_vertices} vertices ({', '.join(verdicts['SBL']['unstable_corners'])} in "
-        f"M, m, L, J) and {tb.n_unstable_dense} of {tb.n_dense} sampled points for the SBL-PID "
-        "(worst max Re "
-        f"{tb.worst_max_real_part:.3f}): the thesis's verdict 'all sixteen stable, hence the "
-        "system is stable' is wrong for ±20 %. At ±10 % the coupled loop is "
-        f"{'stable at every' if t10.stable else 'unstable at some'} box point evaluated "
-        f"({t10.n_vertices} vertices + {t10.n_dense} samples).</p>"
-    )
+    return [
+        content.p("Interval coefficients (5.112), each parameter occurrence bounded on its own, "
+                  "δ = 20 % of M, m, L and J (δ_J is needed and not in Table 5.5): "
+                  f"b1 ∈ [{_fmt(sb['x1'], 4)}, {_fmt(sb['y1'], 4)}], "
+                  f"b2 ∈ [{_fmt(sb['x2'], 4)}, {_fmt(sb['y2'], 4)}], "
+                  f"a3 ∈ [{_fmt(sb['x3'], 4)}, {_fmt(sb['y3'], 4)}]."),
+        content.p("Table 5.6 is (D1 D2 − N1 D2 + N2 D1)/s of the Kharitonov polynomials K = N + D "
+                  "of the two loops (the thesis's '1 − {P1C1} + {P2C2}'); it reproduces digit "
+                  f"for digit with ±10 % perturbations. At the ±20 % of the text {n20} of the 16 "
+                  f"are unstable ({bad20}: negative constant terms)."),
+        content.p("Neither is the characteristic polynomial of the coupled loop 1 − P1 C1 + P2 C2 "
+                  f"= 0. Over the ±20 % parameter box that loop is unstable at "
+                  f"{tb.n_unstable_vertices} of {tb.n_vertices} vertices "
+                  f"({', '.join(verdicts['SBL']['unstable_corners'])} in M, m, L, J) and "
+                  f"{tb.n_unstable_dense} of {tb.n_dense} sampled points for the SBL-PID (worst "
+                  f"max Re {tb.worst_max_real_part:.3f}): the thesis's verdict 'all sixteen "
+                  "stable, hence the system is stable' is wrong for ±20 %. At ±10 % the coupled "
+                  f"loop is {'stable at every' if t10.stable else 'unstable at some'} box point "
+                  f"evaluated ({t10.n_vertices} vertices + {t10.n_dense} samples)."),
+    ]

@@ -40,7 +40,6 @@ Own code: the batch assembly, tables, figures.
 from __future__ import annotations
 
 import functools
-import html
 
 import numpy as np
 
@@ -50,6 +49,7 @@ from numeric.adaptive import simulate_adaptive, simulate_adaptive_lfc
 from numeric.indices import performance_indices
 from numeric.lfc_comparison import METHODS, comparison_gains
 from numeric.simulate import PID
+from reports import content
 from reports.studies.ch4 import baseline_share
 from reports.studies.ch6_qrawcp import TIE_COEFFICIENT
 from reports.study import StudyOutput, decimate, pick, setting, study
@@ -278,13 +278,10 @@ def _figures(out: StudyOutput, case: str, res: dict, settings: dict) -> None:
 
 
 def _baseline(out: StudyOutput, shares) -> None:
-    lines = ["<p>The adaptive run starts from w1 = w2 = 1, i.e. from the <em>sum</em> of the two "
-             "candidates. Per case, plant and index: the best candidate alone, that fixed sum "
-             "(alpha = 0), the adaptive run, and <em>share</em> = (best - sum)/(best - "
-             "adaptive), the part of the adaptive improvement over the best candidate that the "
-             "fixed sum already gives (100 %: all of it; above 100 %: the fixed sum is better "
-             "than the adaptive run).</p><table><tr><th>case</th><th>plant</th><th>index</th>"
-             "<th>best candidate</th><th>fixed sum</th><th>adaptive</th><th>share</th></tr>"]
+    def f(x):
+        return "diverged" if x is None else f"{x * 1e6:.4g}"
+
+    table = []
     for case, res in shares:
         for plant in SCALES:
             idx = {"c1": res["runs"][("c1", plant)]["idx"],
@@ -294,23 +291,29 @@ def _baseline(out: StudyOutput, shares) -> None:
             for q in INDICES:
                 b = baseline_share(idx, ["c1", "c2"], q)
                 share = "n/a" if b["share"] is None else f"{100 * b['share']:.1f} %"
-
-                def f(x):
-                    return "diverged" if x is None else f"{x * 1e6:.4g}"
-                lines.append(f"<tr><td>{case}</td><td>{plant}</td><td>{q} (x1e-6)</td>"
-                             f"<td>{f(b['best'])}</td><td>{f(b['sum'])}</td>"
-                             f"<td>{f(b['adaptive'])}</td><td>{html.escape(share)}</td></tr>")
-    lines.append("</table><p>Largest weight change of the adaptive run (alpha = 1), max over "
-                 "the run and the three plants: ")
+                table.append([case, plant, f"{q} (x1e-6)", f(b["best"]), f(b["sum"]),
+                              f(b["adaptive"]), share])
     moves = []
     for case, res in shares:
         dw = max(float(np.max(np.abs(res["runs"][("proposed", p)]["w"] - 1.0)))
                  for p in SCALES)
         moves.append(f"{case}: {dw:.3g}")
-    lines.append(html.escape("; ".join(moves)) + ". With the implied learning rate the "
-                 "adaptation hardly acts: the improvement over the candidates comes from the "
-                 "fixed sum.</p>")
-    out.section("Fixed-sum baseline: how much of the improvement is the sum", "".join(lines))
+    em = content.em
+    out.section(
+        "Fixed-sum baseline: how much of the improvement is the sum",
+        content.p("The adaptive run starts from w1 = w2 = 1, i.e. from the ", em("sum"),
+                  " of the two candidates. Per case, plant and index: the best candidate alone, "
+                  "that fixed sum (alpha = 0), the adaptive run, and ", em("share"),
+                  " = (best - sum)/(best - adaptive), the part of the adaptive improvement over "
+                  "the best candidate that the fixed sum already gives (100 %: all of it; above "
+                  "100 %: the fixed sum is better than the adaptive run)."),
+        content.table(["case", "plant", "index", "best candidate", "fixed sum", "adaptive",
+                       "share"], table),
+        content.p("Largest weight change of the adaptive run (alpha = 1), max over the run and "
+                  "the three plants: " + "; ".join(moves) + ". With the implied learning rate "
+                  "the adaptation hardly acts: the improvement over the candidates comes from "
+                  "the fixed sum."),
+    )
 
 
 def _law(out: StudyOutput) -> None:

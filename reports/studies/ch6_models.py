@@ -14,11 +14,10 @@ worst-case plant selection of 6.3.3 (used in 6.4.1.2).
 
 from __future__ import annotations
 
-import html
-
 from derive.models import lfc as dlfc
 from numeric import lfc
 from numeric import worst_case as nwc
+from reports import content
 from reports.study import StudyOutput, setting, study
 
 CHAPTER = "ch6"
@@ -88,7 +87,8 @@ def models_study(settings):
     eq = dlfc.compare_printed()
     out.table("Model equations", "Printed vs derived model equations (symbolic)",
               ["Equation", "Printed", "Derived", "Equal", "Note"],
-              [[r["equation"], r["printed"], r["derived"],
+              [[r["equation"], content.math(tex=r["printed_latex"], text=r["printed"]),
+                content.math(tex=r["derived_latex"], text=r["derived"]),
                 "—" if r["equal"] is None else "yes" if r["equal"] else "NO", r["note"]]
                for r in eq],
               notes="derive.models.lfc.compare_printed(): exact symbolic zero test of printed - "
@@ -129,11 +129,11 @@ def models_study(settings):
     out.table("Kharitonov polynomials", "The four Kharitonov polynomials (6.9)-(6.12) of the "
               "coefficient box", ["Case", "polynomial", "coefficients (constant first)",
                                   "verdict"], krows)
-    out.section("Worst-case selection", "<p>" + html.escape(
+    out.section("Worst-case selection", content.p(
         "Theorem 6.1 (degree 3): g3 alone decides robust stability of the interval "
         "polynomial. For the printed box the non-reheat g3 is not Hurwitz, so the coefficient "
         "box is not robustly stable (the box over-bounds the physical family: "
-        "numeric.worst_case.sample_coefficients gives plants actually in it).") + "</p>")
+        "numeric.worst_case.sample_coefficients gives plants actually in it)."))
     return out
 
 

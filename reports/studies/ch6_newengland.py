@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import csv
 import functools
-import html
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +41,7 @@ from numeric.infer_weights import infer_weights
 from numeric.lqr import canonical_form, lqr
 from numeric.simulate import PID
 from numeric.worst_case import THESIS_BOXES, worst_case
+from reports import content
 from reports.study import StudyOutput, decimate, pick, setting, study
 
 CHAPTER = "ch6"
@@ -343,18 +343,19 @@ def _appendix(out: StudyOutput) -> None:
     iso = ", ".join(str(b) for b in f["outside_main_component"]) or "none"
     out.section(
         "Appendix C as printed",
-        "<p>Tables C.1 and C.2 (at 100 MVA) as transcribed: "
+        content.p(
+        "Tables C.1 and C.2 (at 100 MVA) as transcribed: "
         f"{f['buses']} buses, {f['generators']} generator buses "
         f"({', '.join(map(str, f['generator_buses']))}), {f['non_generator_buses']} other "
         f"buses of which {f['loaded_buses']} carry load, {f['lines']} lines "
         f"({f['transformers']} with a transformer tap). The text says 46 transmission lines: "
         f"Table C.2 prints {f['lines']}. As printed the network has {f['components']} "
-        f"connected components; buses outside the main one: {html.escape(iso)}. Total "
+        f"connected components; buses outside the main one: {iso}. Total "
         f"P_G = {f['P_G_total']:.4f} p.u., total P_D = {f['P_D_total']:.4f} p.u. The tie "
         "lines the text names (bus 1-39 and bus 3-4) are "
         f"{'present' if f['tie_1_39'] and f['tie_3_4'] else 'not both present'} in Table "
         "C.2 (its bus numbering puts the generators at buses 1-10). The 3-area study does "
-        "not use these tables: it uses the reduced model (6.33) with Table 6.7 (ERRATA).</p>")
+        "not use these tables: it uses the reduced model (6.33) with Table 6.7 (ERRATA)."))
 
 
 def _worst_and_gains(out: StudyOutput, settings: dict) -> None:
@@ -411,13 +412,14 @@ def _worst_and_gains(out: StudyOutput, settings: dict) -> None:
         plant, Q, g = found[0]
         h = np.sqrt(np.diag(Q))
         out.section("Case 4 gains: where they come from",
-                    "<p>No diagonal Q and no Q at all reproduces the printed gains on the "
-                    "worst-case G3 (the text's plant). On the plant "
-                    f"{html.escape(plant)} the rule-kn design with the rank-one weight "
-                    f"Q = h h<sup>T</sup>, |h| = ({', '.join(f'{v:.5g}' for v in h)}) gives "
-                    f"Kp, Ki, Kd = {', '.join(f'{v:.5g}' for v in g)}: the printed gains are a "
-                    "QRAWCP design of the nominal area-1 plant with a non-diagonal Q (not "
-                    "unique), as the single-area gains are of the nominal plant (ERRATA).</p>")
+                    content.p(
+                        "No diagonal Q and no Q at all reproduces the printed gains on the "
+                        f"worst-case G3 (the text's plant). On the plant {plant} the rule-kn "
+                        "design with the rank-one weight Q = h h", content.sup("T"),
+                        f", |h| = ({', '.join(f'{v:.5g}' for v in h)}) gives Kp, Ki, Kd = "
+                        f"{', '.join(f'{v:.5g}' for v in g)}: the printed gains are a QRAWCP "
+                        "design of the nominal area-1 plant with a non-diagonal Q (not "
+                        "unique), as the single-area gains are of the nominal plant (ERRATA)."))
     exists = any(c["kalman_ok"] for plant, by in res["inverse"].items()
                  if plant.startswith("worst-case") for cs in by.values() for c in cs)
     out.value("S6.4.1.3/gains/from-worst-case-G3", "true" if exists else "false",

@@ -35,7 +35,6 @@ Reads like the section:
 from __future__ import annotations
 
 import functools
-import html
 
 import numpy as np
 
@@ -45,6 +44,7 @@ from numeric import lfc_design as ld
 from numeric.indices import performance_indices
 from numeric.infer_weights import infer_weights
 from numeric.simulate import PID
+from reports import content
 from reports.study import StudyOutput, decimate, pick, setting, study
 
 CHAPTER = "ch6"
@@ -475,6 +475,6 @@ def qrawcp_lfc_study(settings):
                 "Figure 6.13"):
         out.artifact(fid, "regenerated", "simulated; comparison controllers inferred")
 
-    out.section("Modelling choices", "<p>" + html.escape(MODEL_NOTE) + "</p><p>"
-                + html.escape("Inverse search for Q: " + inv.message) + "</p>")
+    out.section("Modelling choices", content.p(MODEL_NOTE),
+                content.p("Inverse search for Q: " + inv.message))
     return out
