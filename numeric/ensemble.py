@@ -15,7 +15,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-__all__ = ["perturbations", "stats", "verdict"]
+__all__ = ["describe", "perturbations", "stats", "verdict"]
 
 
 def perturbations(k_max: int) -> list[int]:
@@ -49,3 +49,19 @@ def verdict(st: dict, printed: float) -> str:
     if st["min"] <= printed <= st["max"]:
         return "inside"
     return "below" if printed < st["min"] else "above"
+
+
+def describe(st: dict, *, runs_of: str, who: str, diverged: str, q: str, sig: str,
+             prefix: str = "rounding-sensitive", unbounded: str = "") -> str:
+    """The note of one ensemble cell (:func:`stats` ``st``): how many of the runs of
+    ``runs_of`` (``who``: which perturbations and seeds) diverge (``diverged``: the rule), the
+    range and median of index ``q`` of signal ``sig`` over the bounded ones; ``prefix`` leads a
+    cell where both fates occur, ``unbounded`` follows "the index is unbounded"."""
+    head = (f"ensemble of {runs_of}: {st['diverged']} of {st['n']} runs ({who}) diverge "
+            f"({diverged})")
+    if 0 < st["diverged"] < st["n"]:
+        head = f"{prefix}: both fates occur; " + head
+    if st["diverged"] == st["n"]:
+        return head + "; the index is unbounded" + unbounded
+    return (head + f"; the bounded runs give {q} {sig} in [{st['min']:.5g}, {st['max']:.5g}] "
+            f"(median {st['median']:.5g}: the regenerated value)")

@@ -379,15 +379,11 @@ def ensemble_note(s: dict, members: list[dict], sig: str, q: str) -> str:
     ks = sorted({m["k"] for m in members})
     who = (f"seeds {seeds}, " if seeds else "") + (
         f"theta(0) = {_v(s, 'theta0'):g} + k*{e['theta0_step']:g} rad, k = {ks[0]}..{ks[-1]}")
-    head = (f"ensemble of the raw law: {st['diverged']} of {st['n']} runs ({who}) diverge "
-            f"(diverged: {e['diverged']})")
-    if 0 < st["diverged"] < st["n"]:
-        head = "the raw law is rounding-sensitive: both fates occur; " + head
-    if st["diverged"] == st["n"]:
-        nominal = next((m for m in members if m["k"] == 0), members[0])
-        return head + f"; the index is unbounded (k = 0: {nominal['run']})"
-    return (head + f"; the bounded runs give {q} {sig} in [{st['min']:.5g}, {st['max']:.5g}] "
-            f"(median {st['median']:.5g}: the regenerated value)")
+    nominal = next((m for m in members if m["k"] == 0), members[0])
+    return ensemble.describe(st, runs_of="the raw law", who=who,
+                             diverged=f"diverged: {e['diverged']}", q=q, sig=sig,
+                             prefix="the raw law is rounding-sensitive",
+                             unbounded=f" (k = 0: {nominal['run']})")
 
 
 def check_change(s: dict, ens: dict, runs: dict, c: str) -> float:

@@ -349,14 +349,8 @@ def ensemble_note(s: dict, members: list[dict], sig: str, k: str) -> str:
     ks = sorted({m["k"] for m in members})
     who = (f"seeds {', '.join(seeds)}; " if seeds else "") + (
         f"theta(0) + k*{e['theta0_step']:g} rad, k = {ks[0]}..{ks[-1]}")
-    head = (f"ensemble of the existing logic: {st['diverged']} of {st['n']} runs ({who}) "
-            f"diverge ({e['diverged']})")
-    if 0 < st["diverged"] < st["n"]:
-        head = "rounding-sensitive: both fates occur; " + head
-    if st["diverged"] == st["n"]:
-        return head + "; the index is unbounded"
-    return (head + f"; the bounded runs give {k} {sig} in [{st['min']:.5g}, {st['max']:.5g}] "
-            f"(median {st['median']:.5g}: the regenerated value)")
+    return ensemble.describe(st, runs_of="the existing logic", who=who, diverged=e["diverged"],
+                             q=k, sig=sig)
 
 
 def policy_cell(R: dict, pol: str, case: str, sig: str, k: str, seeds: list) -> float:
