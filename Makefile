@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 
-.PHONY: report test test-fast lint bench clean gui
+.PHONY: report test test-fast lint bench clean gui lock
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -40,6 +40,18 @@ bench: $(STAMP)
 # The interactive GUI of thesis Section 5.6 on http://127.0.0.1:5006/ (PORT=... to change).
 gui: $(STAMP)
 	$(BIN)/pidkit gui --port $(or $(PORT),5006)
+
+# The one source of dependencies is pyproject.toml ([project] dependencies and the `test`
+# extra); requirements.lock pins them (and setuptools, the build dependency) for `make report`.
+# pip-compile keeps the existing pins it can; it runs from its own throw-away venv so .venv
+# stays exactly the lock.
+lock:
+	$(PY) -m venv build/.lock-tools
+	build/.lock-tools/bin/python -m pip install --quiet pip-tools
+	build/.lock-tools/bin/pip-compile --quiet --extra test --all-build-deps --strip-extras \
+		--allow-unsafe --no-emit-index-url --no-emit-find-links \
+		--output-file requirements.lock pyproject.toml
+	rm -rf build/.lock-tools
 
 clean:
 	rm -rf build/report build/gen build/cache build/.report-*

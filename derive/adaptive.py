@@ -38,6 +38,7 @@ from typing import Any
 
 import sympy
 
+from derive.checks import not_derivation, verified_by
 from derive.errors import InputError
 from derive.polynomials import plant_coefficients
 
@@ -55,6 +56,7 @@ SIGNALS = ("y", "i")
 """Prefixes of the differentiated signals (``y3`` = third derivative of ``y``)."""
 
 
+@not_derivation("names the k-th derivative of a signal as a symbol")
 def sig(name: str, k: int) -> sympy.Symbol:
     """The ``k``-th time derivative of signal ``name`` as a plain symbol (``sig('y', 2)``)."""
     return sympy.Symbol(f"{name}{k}")
@@ -68,6 +70,10 @@ def _i(k: int) -> sympy.Symbol:
     return sig("i", k)
 
 
+@verified_by(
+    "tests/test_adaptive_law.py::test_denominator_is_b0_di_along_simulated_trajectory",
+    equations=("4.8",),
+)
 def time_derivative(expr: sympy.Expr, signals: Sequence[str] = SIGNALS) -> sympy.Expr:
     """``d/dt expr`` for an expression in signal symbols ``name{k}`` (others constant)."""
     out = sympy.Integer(0)
@@ -78,12 +84,20 @@ def time_derivative(expr: sympy.Expr, signals: Sequence[str] = SIGNALS) -> sympy
     return out
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_plant_residual_vanishes_on_a_simulated_trajectory",
+    equations=("4.6",),
+)
 def plant_residual(a: Sequence[Any], b: Sequence[Any], y: str = "y", i: str = "i") -> sympy.Expr:
     """``a(D) y - b(D) i`` (4.6), coefficients low power first (``a[k]`` multiplies ``y^(k)``)."""
     return (sympy.Add(*(c * sig(y, k) for k, c in enumerate(a)))
             - sympy.Add(*(c * sig(i, k) for k, c in enumerate(b))))
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_plant_residual_vanishes_on_a_simulated_trajectory",
+    equations=("4.6",),
+)
 def trajectory_substitution(a: Sequence[Any], b: Sequence[Any], upto: int, y: str = "y",
                             i: str = "i", signals: Sequence[str] = SIGNALS) -> dict:
     """``{y^(k): expression in y0..y_{q-1}, i0, ...}`` for ``q <= k <= upto`` from (4.6)."""
@@ -103,6 +117,10 @@ def _max_index(expr: sympy.Expr, name: str) -> int:
     return max(ks, default=0)
 
 
+@verified_by(
+    "tests/test_adaptive_law.py::test_denominator_is_b0_di_along_simulated_trajectory",
+    equations=("4.6",),
+)
 def on_trajectory(expr: sympy.Expr, a: Sequence[Any], b: Sequence[Any], y: str = "y",
                   i: str = "i", signals: Sequence[str] = SIGNALS) -> sympy.Expr:
     """``expr`` with every ``y^(k)``, ``k >= q``, eliminated by the plant equation; cancelled."""
@@ -229,6 +247,11 @@ def _coeffs(values: Sequence[Any] | str, what: str) -> tuple:
     return tuple(out)
 
 
+@verified_by(
+    "tests/test_adaptive_law.py::test_denominator_is_b0_di_along_simulated_trajectory",
+    "tests/test_plant_objects.py::test_adaptive_law_forms",
+    equations=("4.8", "4.9", "4.10", "4.11", "4.12", "4.13", "4.14"),
+)
 def law(num: Sequence[Any] | str | Any, den: Sequence[Any] | str | None = None, *,
         reference: sympy.Expr = r, printed: dict | None = None,
         checks: Sequence[Callable] = ()) -> AdaptiveLaw:
@@ -284,6 +307,10 @@ def _strip(c: tuple) -> tuple:
     return c[k:]
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_law_general_specialises_to_the_simulated_law",
+    equations=("4.8", "4.9", "4.10", "4.11", "4.12", "4.13", "4.14", "4.3"),
+)
 @lru_cache(maxsize=16)
 def law_general(q: int, m: int) -> AdaptiveLaw:
     """(4.8)-(4.14) for the general plant (4.3) with symbols ``a0..aq``, ``b0..bm``, with the
@@ -526,6 +553,12 @@ _THESIS = {
 }
 
 
+@verified_by(
+    "tests/test_adaptive_law.py::test_cart_pendulum_numeric",
+    equations=("4.15", "4.35", "4.37", "4.53", "5.147", "5.148", "5.149", "5.150", "5.151",
+               "5.152", "5.153", "5.154", "5.155", "5.156", "5.157", "5.158", "5.159", "5.160",
+               "5.161", "6.34", "6.35", "6.36", "6.37", "6.38", "6.39"),
+)
 @cache
 def thesis_law(name: str):
     """One of the thesis's four laws: ``flexible-arm`` (4.15)/(4.35), ``dc-servo``
@@ -536,6 +569,7 @@ def thesis_law(name: str):
         raise InputError(f"unknown thesis law {name!r} (one of: {', '.join(_THESIS)})") from None
 
 
+@not_derivation("all four thesis laws by name: a dictionary of thesis_law")
 def thesis_laws() -> dict:
     """All four thesis laws by name."""
     return {name: thesis_law(name) for name in _THESIS}

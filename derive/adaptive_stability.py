@@ -45,6 +45,7 @@ from functools import cache
 
 import sympy as sp
 
+from derive.checks import not_derivation, verified_by
 from derive.cips_mass import NOMINAL, exact
 from derive.errors import InputError
 from derive.models import cips as dc
@@ -61,6 +62,7 @@ DELTA_NAMES = ("delta4", "delta3", "delta2", "delta1", "delta0")
 ROW_LABELS = ("s^5", "s^4", "s^3", "s^2", "s^1", "s^0")
 
 
+@not_derivation("an accessor of the module's SymPy symbols")
 def gain_symbols() -> dict:
     """``{(k, j): (K_pkj, K_ikj, K_dkj)}`` for candidate k = 1, 2 and loop j = 1 (cart), 2
     (angle): the indices of the printed δ's (5.163)."""
@@ -93,6 +95,10 @@ def _table_coefficients(set_: str) -> tuple:
     return tuple(sp.nsimplify(sp.cancel(c[n].subs(sub))) for n in ("b1", "b2", "a2"))
 
 
+@verified_by(
+    "tests/test_adaptive_stability.py::test_table_plant_coefficients_match_numeric_cips",
+    equations=("5.163",),
+)
 def plant_coefficients(plant=None) -> dict:
     """``{"b1", "b2", "a2"}``: symbols (``None``), Table 5.1 (``"exact"``/``"approximated"``:
     g = 9.81, ka = 15, :func:`derive.models.cips.coefficients`) or given numbers (exact)."""
@@ -111,6 +117,11 @@ def _pid(Kp, Ki, Kd):
     return Kp + Ki / S + Kd * S
 
 
+@verified_by(
+    "tests/test_adaptive_stability.py::test_polynomial_roots_equal_numeric_closed_loop_poles",
+    "tests/test_adaptive_stability.py::test_numeric_plant_dict",
+    equations=("5.163",),
+)
 def characteristic_polynomial(gains=None, plant=None) -> sp.Poly:
     """(5.163): numerator of ``1 - P1 (w1 C_11 + w2 C_21) + P2 (w1 C_12 + w2 C_22)`` times
     ``s^3 (s^2 - a2)`` (monic, degree 5, coefficients polynomial in w1, w2)."""
@@ -123,6 +134,7 @@ def characteristic_polynomial(gains=None, plant=None) -> sp.Poly:
     return sp.Poly(expr, S)
 
 
+@not_derivation("reads the coefficients of a monic quintic (the deltas of (5.163))")
 def deltas(poly: sp.Poly) -> dict:
     """``{"delta4": .., ..., "delta0": ..}`` of a monic quintic (5.163)."""
     c = poly.all_coeffs()
@@ -131,6 +143,10 @@ def deltas(poly: sp.Poly) -> dict:
     return {n: sp.expand(v) for n, v in zip(DELTA_NAMES, c[1:], strict=True)}
 
 
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 def printed_deltas() -> dict:
     """(5.163) as printed (typed from the thesis), symbolic gains and plant."""
     G = gain_symbols()
@@ -147,6 +163,10 @@ def printed_deltas() -> dict:
     }
 
 
+@not_derivation(
+    "a comparison tool: derived against printed, decided by an exact zero test; the "
+    "derivations it compares carry their checks"
+)
 def compare_printed() -> dict:
     """The printed δ's (5.163) against the derived polynomial (symbolic gains and plant)."""
     derived = deltas(characteristic_polynomial())
@@ -156,6 +176,10 @@ def compare_printed() -> dict:
             "derived": derived, "printed": {n: sp.expand(v) for n, v in printed.items()}}
 
 
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 def printed_routh(d: dict) -> dict:
     """(5.164)-(5.166) as printed, from the δ's ``d``: ``γ1 = (δ4 δ3 - δ2)/δ4``,
     ``γ2 = (δ4 δ1 - δ0)/δ4``, ``β1 = (γ1 δ2 - δ4 γ2)/γ1``, ``ψ = (β1 γ2 - γ1 δ0)/β1`` (5.165),
@@ -170,6 +194,10 @@ def printed_routh(d: dict) -> dict:
             "first_column": [sp.Integer(1), d4, g1, b1, ps, d0]}
 
 
+@verified_by(
+    "tests/test_adaptive_stability.py::test_routh_verdict_equals_numeric_roots",
+    equations=("5.163",),
+)
 def first_column(gains=None, plant=None) -> list:
     """All six first-column entries of the Routh array of (5.163) (``s^5`` first) by
     :func:`derive.routh.routh_array`, rational functions of w1, w2 (and of the other symbols
@@ -180,11 +208,20 @@ def first_column(gains=None, plant=None) -> list:
     return [sp.cancel(c) for c in arr.first_column]
 
 
+@verified_by(
+    "tests/test_adaptive_stability.py::test_psi_positive_is_not_sufficient",
+    "tests/test_adaptive_stability.py::test_psi_printed_equals_derived_s1_entry",
+    equations=("5.164",),
+)
 def psi(gains=None, plant=None):
     """ψ(w1, w2) as derived: the ``s^1`` first-column entry of (5.164)."""
     return first_column(gains, plant)[4]
 
 
+@not_derivation(
+    "the printed formulas (5.164)-(5.165) evaluated (a transcription); "
+    "test_psi_printed_equals_derived_s1_entry shows it equals the derived psi"
+)
 def psi_printed(gains=None, plant=None):
     """ψ(w1, w2) from the printed formulas (5.164)-(5.165) and the printed δ's (5.163)."""
     G = _gains(gains)
@@ -209,6 +246,11 @@ class StabilityMap:
     labels: tuple = ROW_LABELS
 
 
+@verified_by(
+    "tests/test_adaptive_stability.py::test_polynomial_roots_equal_numeric_closed_loop_poles",
+    "tests/test_adaptive_stability.py::test_routh_verdict_equals_numeric_roots",
+    equations=("5.163", "5.164", "5.165", "5.166"),
+)
 def stability_map(gains, plant="exact") -> StabilityMap:
     """(5.163)-(5.166) for numeric gains and plant: the polynomial, the δ's, all six Routh
     first-column entries, ψ derived and as printed, and the printed (5.166) numerator."""

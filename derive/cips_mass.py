@@ -43,6 +43,7 @@ from functools import cache
 
 import sympy as sp
 
+from derive.checks import not_derivation, study, verified_by
 from derive.errors import InputError
 
 __all__ = ["GAINS_LQR", "GAINS_SBL", "GAIN_NAMES", "MODELS", "NOMINAL", "PARAM_NAMES",
@@ -73,6 +74,7 @@ GAINS_LQR = ("43.3", "33.796", "2.254", "120.9", "247.43", "10")
 GAINS_SBL = ("6.9964", "0.2", "5", "50.3294", "5", "10")
 
 
+@not_derivation("converts a number to an exact Rational")
 def exact(x, what: str = "value") -> sp.Rational:
     """A float/int/str/SymPy number as an exact Rational (floats through their shortest repr)."""
     if isinstance(x, sp.Basic):
@@ -194,6 +196,11 @@ def _loop_cached(gains: tuple, model: str, items: tuple) -> LoopPolynomial:
     return LoopPolynomial(tuple(sp.expand(c) for c in coeffs), model, gains, p)
 
 
+@verified_by(
+    "tests/test_ch5_mass.py::test_quintic_roots_equal_closed_loop_eigenvalues",
+    "tests/test_ch5_mass.py::test_approximated_set_is_the_exact_one_without_m2l2",
+    equations=("5.16", "5.20", "5.21", "5.22", "5.23"),
+)
 def loop_polynomial(gains, model: str = "approx", params: dict | None = None) -> LoopPolynomial:
     """(5.16)/(5.20)-(5.23): the two-loop characteristic quintic with ``M_c`` symbolic.
 
@@ -226,6 +233,11 @@ class S1Condition:
         return [c / abs(a) for c in self.f.all_coeffs()]
 
 
+@verified_by(
+    "tests/test_ch5_mass.py::test_condition_is_quadratic_and_only_positive_root_limits",
+    "tests/test_ch5_mass.py::test_hurwitz_set_agrees_with_numeric_roots",
+    equations=("5.24",),
+)
 def s1_condition(loop: LoopPolynomial) -> S1Condition:
     """Krishnamurthi's s^1-row test function of (5.24) for the quintic, corrected (ERRATA).
 
@@ -290,6 +302,12 @@ def _num(x):
     return None if f in (float("inf"), float("-inf")) else f
 
 
+@verified_by(
+    "tests/test_ch5_mass.py::test_hurwitz_set_agrees_with_numeric_roots",
+    "tests/test_ch5_mass.py::test_routh_critical_value_is_the_imaginary_axis_crossing",
+    study("ch5/mass", "the bounds against a simulation that grows only beyond them"),
+    equations=("5.24", "5.26", "5.36", "5.37"),
+)
 def mass_bound(gains, model: str = "approx", params: dict | None = None,
                nominal=None) -> MassBound:
     """Cart-mass stability bounds of the two-loop PID (Steps 1-5 of Section 5.4, corrected).
@@ -321,6 +339,10 @@ def mass_bound(gains, model: str = "approx", params: dict | None = None,
 # --- the thesis's own arithmetic on its printed numbers -------------------------------------
 
 
+@verified_by(
+    "tests/test_ch5_mass.py::test_printed_quadratic_roots_solve_the_quadratic",
+    equations=("5.38",),
+)
 def printed_quadratic_roots(a, b, c) -> tuple[float, float]:
     """Real roots (ascending) of ``a M^2 + b M + c`` from the printed coefficients.
 
@@ -336,12 +358,19 @@ def printed_quadratic_roots(a, b, c) -> tuple[float, float]:
     return r[0], r[1]
 
 
+@not_derivation(
+    "the thesis's arithmetic step (5.36) -> (5.37) on its printed numbers, reproduced for the "
+    "ledger"
+)
 def normalise_quadratic(a, b, c) -> tuple[float, float, float]:
     """(5.36) -> (5.37): divide by ``|a|`` (the thesis's ``f(M_c) = -M_c^2 + ...``)."""
     a, b, c = (exact(v, what="coefficient") for v in (a, b, c))
     return float(a / abs(a)), float(b / abs(a)), float(c / abs(a))
 
 
+@not_derivation(
+    "the thesis's arithmetic (5.40)-(5.44) on its printed numbers, reproduced for the ledger"
+)
 def quadratic_terms(a, b, c, mass) -> tuple[float, float, float, float]:
     """The three terms ``a M^2``, ``b M``, ``c`` and their sum: the cases (5.40)-(5.44)."""
     a, b, c, m = (exact(v, what="value") for v in (a, b, c, mass))

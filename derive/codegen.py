@@ -6,8 +6,11 @@ generated docstring listing the formulas).  We write our own small generator ins
 content) so that what runs is exactly what a reader can open, and a corrupt or stale file is
 detected by its name/content hash mismatch and regenerated.
 
-- :func:`generate` ``(name, exprs, args, doc="") -> f``; ``f(*arrays) -> {output: ndarray}``
-  broadcasts over its (numpy) arguments.
+- :func:`generate` ``(name, exprs, args, doc="", backend="numpy") -> f``;
+  ``f(*arrays) -> {output: ndarray}`` broadcasts over its (numpy) arguments; with
+  ``backend="math"`` ``f(*floats) -> {output: float}`` is scalar ``math``-module code (the
+  per-step right-hand sides of the nonlinear simulators).  This is the one place a SymPy formula
+  becomes a numeric function (``tests/test_layering.py``: no ``lambdify`` elsewhere).
 - Folder (:func:`gen_dir`), first that applies: ``$PIDKIT_GEN_DIR``; the folder a caller set
   with :func:`use_gen_dir` (``pidkit build`` sets ``<build folder>/gen`` for itself and its
   worker processes); else the user's cache folder, ``platformdirs.user_cache_dir("pidkit")/gen``
@@ -124,51 +127,115 @@ def _check_name(name: str) -> None:
         raise ValueError(f"generated function name must be a Python identifier: {name!r}")
 
 
+BACKENDS = ("numpy", "math")
+
+
 def generate_source(
-    name: str, exprs: Mapping[str, sympy.Expr], args: Sequence[sympy.Symbol], doc: str = ""
+    name: str, exprs: Mapping[str, sympy.Expr], args: Sequence[sympy.Symbol], doc: str = "",
+    backend: str = "numpy", cse: bool = True, arg_docs: Mapping[str, str] | None = None,
 ) -> str:
-    """The Python source of the generated module (one CSE pass over all outputs)."""
+    """The Python source of the generated module (one CSE pass over all outputs).
+
+    An output may be a SymPy matrix: its entries join the one CSE pass, and it is returned as
+    an array of shape ``broadcast + (rows, cols)`` (numpy backend) or a list of row lists of
+    floats (math backend).  ``arg_docs`` maps argument names to a description: the generated
+    docstring then documents each argument (a numpydoc ``Parameters`` section).
+
+    ``backend="numpy"``: the arguments are arrays broadcast together and every output is a
+    float array of the broadcast shape.  ``backend="math"``: scalar code on Python floats with
+    the ``math`` module (no numpy call per operation: for right-hand sides evaluated once per
+    integration step, where numpy's per-call overhead dominates).  Its CSE temporaries are
+    named ``x0, x1, ...`` as :func:`sympy.lambdify` names them, so the terms print in the same
+    order and the code does the same floating-point operations as ``lambdify(..., cse=True)``.
+    ``cse=False`` prints each output as it is (no common-subexpression pass: the operations of
+    a plain ``lambdify``)."""
     _check_name(name)
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, not {backend!r}")
     taken: set[str] = set()
     safe = {a: sympy.Symbol(_identifier(a.name, taken)) for a in args}
     keys = list(exprs)
-    values = [sympy.sympify(exprs[k]).xreplace(safe) for k in keys]
+    shapes: dict[str, tuple[int, int] | None] = {}
+    values = []
+    for k in keys:
+        v = exprs[k]
+        if isinstance(v, sympy.MatrixBase):
+            shapes[k] = tuple(v.shape)
+            values += [sympy.sympify(e).xreplace(safe) for e in v]  # row-major
+        else:
+            shapes[k] = None
+            values.append(sympy.sympify(v).xreplace(safe))
     free = set().union(*(v.free_symbols for v in values)) if values else set()
     missing = free - set(safe.values())
     if missing:
         names = sorted(map(str, missing))
         raise ValueError(f"formulas use symbols that are not arguments: {names}")
-    replacements, reduced = sympy.cse(values, symbols=sympy.numbered_symbols("_cse"))
-    from sympy.printing.numpy import NumPyPrinter
+    cse_names = sympy.numbered_symbols("_cse" if backend == "numpy" else "x",
+                                       exclude=set(safe.values()))
+    replacements, reduced = (sympy.cse(values, symbols=cse_names) if cse else ([], values))
+    if backend == "numpy":
+        from sympy.printing.numpy import NumPyPrinter
 
-    printer = NumPyPrinter({"fully_qualified_modules": True, "inline": True})
+        printer = NumPyPrinter({"fully_qualified_modules": True, "inline": True})
+        kinds = ("numpy arrays, broadcast together", "float arrays", "array_like")
+    else:
+        from sympy.printing.pycode import PythonCodePrinter
+
+        printer = PythonCodePrinter({"fully_qualified_modules": True, "inline": True})
+        kinds = ("floats", "floats", "float")
     argnames = [safe[a].name for a in args]
     lines = []
     header = doc.strip() or f"Generated function {name}."
     listing = "\n".join(f"    {k} = {sympy.sstr(exprs[k])}" for k in keys)
+    params = ""
+    if arg_docs:
+        unknown = sorted(set(arg_docs) - {a.name for a in args})
+        if unknown:
+            raise ValueError(f"arg_docs names no argument: {unknown}")
+        params = "Parameters\n----------\n" + "".join(
+            f"{safe[a].name} : {kinds[2]}\n    {arg_docs.get(a.name, '')}\n"
+            for a in args) + "\n"
     docstring = (
-        f"{header}\n\nArguments (numpy arrays, broadcast together): {', '.join(argnames)}\n\n"
-        f"Returns a dict of float arrays:\n{listing}\n"
+        f"{header}\n\nArguments ({kinds[0]}): {', '.join(argnames)}\n\n{params}"
+        f"Returns a dict of {kinds[1]}:\n{listing}\n"
     ).replace('"""', "'''").replace("\\", "\\\\")
     lines.append('"""Generated by pidkit derive/codegen.py from SymPy formulas; do not edit.')
     lines.append("")
     lines.append(docstring.rstrip())
     lines.append('"""')
     lines.append("")
-    lines.append("import numpy")
+    lines.append("import numpy" if backend == "numpy" else "import math")
     lines.append("")
     lines.append("")
     lines.append(f"def {name}({', '.join(argnames)}):")
     lines.append(textwrap.indent(f'"""{docstring.rstrip()}\n"""', "    "))
-    for a in argnames:
-        lines.append(f"    {a} = numpy.asarray({a}, dtype=float)")
-    shapes = ", ".join(f"numpy.shape({a})" for a in argnames)
-    lines.append(f"    _zero = numpy.zeros(numpy.broadcast_shapes({shapes}))")
+    zero = ""
+    if backend == "numpy":
+        for a in argnames:
+            lines.append(f"    {a} = numpy.asarray({a}, dtype=float)")
+        arg_shapes = ", ".join(f"numpy.shape({a})" for a in argnames)
+        lines.append(f"    _zero = numpy.zeros(numpy.broadcast_shapes({arg_shapes}))")
+        zero = " + _zero"
     for sym, sub in replacements:
         lines.append(f"    {sym.name} = {printer.doprint(sub)}")
     lines.append("    return {")
-    for k, v in zip(keys, reduced, strict=True):
-        lines.append(f"        {k!r}: {printer.doprint(v)} + _zero,")
+    entries = iter(reduced)
+    for k in keys:
+        shape = shapes[k]
+        if shape is None:
+            text = printer.doprint(next(entries))
+            value = f"{text}{zero}" if zero else f"float({text})"
+            lines.append(f"        {k!r}: {value},")
+            continue
+        rows, cols = shape
+        cells = [[printer.doprint(next(entries)) for _ in range(cols)] for _ in range(rows)]
+        if zero:
+            flat = ", ".join(f"{c}{zero}" for row in cells for c in row)
+            lines.append(f"        {k!r}: numpy.stack([{flat}], axis=-1).reshape("
+                         f"_zero.shape + ({rows}, {cols})),")
+        else:
+            text = ", ".join("[" + ", ".join(f"float({c})" for c in row) + "]" for row in cells)
+            lines.append(f"        {k!r}: [{text}],")
     lines.append("    }")
     return "\n".join(lines) + "\n"
 
@@ -266,19 +333,27 @@ def _reason(exc: OSError) -> str:
 
 
 def generate(
-    name: str, exprs: Mapping[str, sympy.Expr], args: Sequence[sympy.Symbol], doc: str = ""
+    name: str, exprs: Mapping[str, sympy.Expr], args: Sequence[sympy.Symbol], doc: str = "",
+    backend: str = "numpy", cse: bool = True, arg_docs: Mapping[str, str] | None = None,
 ) -> Callable[..., dict]:
     """Generate, write, import and return ``f(*arrays) -> {output name: ndarray}``.
 
     ``exprs`` maps output names to SymPy expressions in the symbols ``args`` (the argument
     order of ``f``).  The module is ``<gen_dir>/<name>-<sha256[:16]>.py``; an existing file
     whose content hash matches its name is reused, a missing or corrupt one is (re)written.
-    Raises :class:`~derive.errors.InputError` when the folder cannot be written.
+    ``backend`` is ``"numpy"`` (arrays) or ``"math"`` (scalar floats), ``cse`` whether one
+    common-subexpression pass runs, ``arg_docs`` the argument descriptions of the generated
+    docstring; matrix outputs are arrays (see :func:`generate_source`).  Raises
+    :class:`~derive.errors.InputError` when the folder cannot be written.
     """
-    key = (name, tuple((k, sympy.sympify(v)) for k, v in exprs.items()), tuple(args), doc)
+    def frozen(v):
+        return sympy.ImmutableMatrix(v) if isinstance(v, sympy.MatrixBase) else sympy.sympify(v)
+
+    key = (name, tuple((k, frozen(v)) for k, v in exprs.items()), tuple(args), doc, backend,
+           cse, tuple(sorted((arg_docs or {}).items())))
     cached = _SOURCE_CACHE.get(key)
     if cached is None:
-        source = generate_source(name, exprs, args, doc)
+        source = generate_source(name, exprs, args, doc, backend, cse, arg_docs)
         cached = (source, _digest(source))
         _SOURCE_CACHE[key] = cached
     source, digest = cached

@@ -23,6 +23,8 @@ from functools import cache
 
 import sympy as sp
 
+from derive.checks import not_derivation, verified_by
+
 __all__ = ["GAINS", "IMCDerivation", "classical_controller", "closed_loop",
            "closed_loop_target", "derive", "factorisation", "imc_filter", "imc_q", "pid_form",
            "pid_gains", "plant", "printed_discrepancy", "printed_gains"]
@@ -35,33 +37,45 @@ a2 = a0 / a1  # (2.10)
 GAINS = ("Kp", "Ki", "Kd")
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.9",))
 def plant() -> sp.Expr:
     """(2.9) ``G(s) = (a0 s + a1)/(b0 s^2 + b1 s + b2)``."""
     return (a0 * s + a1) / (b0 * s**2 + b1 * s + b2)
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_imc_steps_numerically",
+    equations=("2.12", "2.13"),
+)
 def factorisation() -> tuple[sp.Expr, sp.Expr]:
     """(2.12), (2.13): ``G_m = a1/(b0 s^2 + b1 s + b2)``, ``G_nm = 1 + a2 s``."""
     return a1 / (b0 * s**2 + b1 * s + b2), 1 + a2 * s
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.14",))
 def imc_filter(r: int = 1) -> sp.Expr:
     """(2.14) ``F(s) = 1/(1 + lambda s)^r``."""
     return 1 / (1 + lam * s) ** r
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_imc_steps_numerically",
+    equations=("2.15", "2.16"),
+)
 def imc_q(r: int = 1) -> sp.Expr:
     """(2.15)/(2.16) ``Q = F/G_m = (b0 s^2 + b1 s + b2)/(a1 (1 + lambda s))`` for r = 1."""
     g_m, _ = factorisation()
     return sp.cancel(imc_filter(r) / g_m)
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.17",))
 def classical_controller(r: int = 1) -> sp.Expr:
     """(2.17) ``C = Q/(1 - G Q)``, simplified (one rational function in s)."""
     q = imc_q(r)
     return sp.factor(sp.cancel(q / (1 - plant() * q)))
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.20",))
 @cache
 def pid_gains() -> dict[str, sp.Expr]:
     """The corrected (2.20): gains read off ``C(s) = Kp + Ki/s + Kd s``."""
@@ -77,12 +91,17 @@ def pid_gains() -> dict[str, sp.Expr]:
     return out
 
 
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 def printed_gains() -> dict[str, sp.Expr]:
     """(2.18)/(2.20) exactly as printed (``Ki`` with b1)."""
     d = a1 * lam - a0
     return {"Kp": b1 / d, "Ki": b1 / d, "Kd": b0 / d}
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.20",))
 def printed_discrepancy() -> dict[str, sp.Expr]:
     """printed minus derived gain, simplified: only ``Ki`` differs, by ``(b1 - b2)/(a1 lambda
     - a0)`` (the printed formula has b1 where the integral gain needs b2)."""
@@ -91,17 +110,20 @@ def printed_discrepancy() -> dict[str, sp.Expr]:
     return {g: sp.factor(sp.cancel((p[g] - c[g]) * d)) / d for g in GAINS}
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.19",))
 def pid_form(gains: dict[str, sp.Expr]) -> sp.Expr:
     """``Kp + Ki/s + Kd s`` (2.19)."""
     return gains["Kp"] + gains["Ki"] / s + gains["Kd"] * s
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.14",))
 def closed_loop_target() -> sp.Expr:
     """The IMC design target ``G Q = F G_nm = (1 + a2 s)/(1 + lambda s)`` (r = 1)."""
     _, g_nm = factorisation()
     return sp.cancel(imc_filter(1) * g_nm)
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.17",))
 def closed_loop(gains: dict[str, sp.Expr]) -> sp.Expr:
     """``G C/(1 + G C)`` for the PID ``gains`` (unity feedback), cancelled."""
     gc = plant() * pid_form(gains)
@@ -131,6 +153,12 @@ class IMCDerivation:
         return out
 
 
+@verified_by(
+    "tests/test_imc.py::test_rule_data_matches_the_derivation",
+    "tests/test_imc.py::test_closed_loop_is_the_imc_target",
+    equations=("2.9", "2.10", "2.11", "2.12", "2.13", "2.14", "2.15", "2.16", "2.17", "2.18",
+               "2.19", "2.20"),
+)
 @cache
 def derive() -> IMCDerivation:
     """(2.9)-(2.20) with the symbolic checks: ``C`` equals the PID form of the derived gains, the

@@ -50,6 +50,8 @@ from typing import Any
 
 import sympy
 
+from derive.checks import not_derivation, verified_by
+
 __all__ = [
     "KHARITONOV_NAMES",
     "PATTERNS",
@@ -88,6 +90,11 @@ REDUCED_TEST_SETS_REFERENCE = (
 )
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_symbolic_and_numeric_polynomials_agree",
+    "tests/test_kharitonov.py::test_verdict_equals_the_four_polynomials_roots",
+    equations=("6.9", "6.10", "6.11", "6.12"),
+)
 def kharitonov_pattern(name: str, n: int) -> list[str]:
     """``["l" | "u"]`` for ``s^0 .. s^n`` of Kharitonov polynomial ``name`` (K1..K4)."""
     if name not in PATTERNS:
@@ -101,6 +108,7 @@ def _sym(x: Any) -> sympy.Expr:
     return sympy.sympify(x, strict=True)
 
 
+@not_derivation("symbols of a generic interval family (an accessor)")
 def symbolic_family(n: int, lower: str = "l", upper: str = "u"):
     """Symbols ``(l0..ln, u0..un)`` (positive reals) of a generic degree-``n`` interval family."""
     lo = sympy.symbols(f"{lower}0:{n + 1}", positive=True)
@@ -108,6 +116,10 @@ def symbolic_family(n: int, lower: str = "l", upper: str = "u"):
     return list(lo), list(up)
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_symbolic_and_numeric_polynomials_agree",
+    equations=("6.9", "6.10", "6.11", "6.12", "5.78"),
+)
 def kharitonov_polynomials(
     lower: Sequence[Any], upper: Sequence[Any], s: sympy.Symbol | None = None
 ) -> dict[str, sympy.Poly]:
@@ -127,12 +139,21 @@ def kharitonov_polynomials(
     return out
 
 
+@verified_by(
+    "tests/test_kharitonov_signs.py::test_negative_leading_interval_is_the_mirrored_family",
+    "tests/test_kharitonov_signs.py::test_verdict_is_the_brute_force_one",
+)
 def negated_name(name: str) -> str:
     """``K_i`` of ``-family`` is ``-K_{5-i}`` of ``family``: the name map for a negative leading
     coefficient (K1 <-> K4, K2 <-> K3)."""
     return f"K{5 - int(name[1])}"
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_reduced_test_set_agrees_with_the_full_verdict",
+    "tests/test_kharitonov.py::test_reduced_sets_are_the_minimal_sufficient_ones",
+    equations=("6.8",),
+)
 def reduced_test_set(n: int) -> tuple[str, ...]:
     """The Kharitonov polynomials that decide robust stability for degree ``n`` when every
     coefficient interval is positive (all lower bounds ``> 0``, as (6.8) assumes; Anderson, Jury
@@ -148,6 +169,11 @@ def reduced_test_set(n: int) -> tuple[str, ...]:
     return {3: ("K3",), 4: ("K3", "K4"), 5: ("K2", "K3", "K4")}.get(n, KHARITONOV_NAMES)
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_degree3_test_set_is_theorem_6_1",
+    "tests/test_kharitonov.py::test_reduced_test_set_agrees_with_the_full_verdict",
+    equations=("6.8", "6.11"),
+)
 def degree3_test_set() -> dict[str, Any]:
     """Re-derive Theorem 6.1 (degree 3, test set ``δ^{+-}`` = g3 = K3) from the Routh-Hurwitz
     condition.
@@ -171,6 +197,11 @@ def degree3_test_set() -> dict[str, Any]:
     return {"condition": H, "gradient_signs": signs, "pattern": pattern, "name": name}
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_degree4_test_set_is_derived",
+    "tests/test_kharitonov.py::test_reduced_test_set_agrees_with_the_full_verdict",
+    equations=("6.8",),
+)
 def degree4_test_set() -> dict[str, Any]:
     """Re-derive the degree-4 test set {K3, K4} (Anderson, Jury & Mansour 1987).
 
@@ -210,6 +241,10 @@ def _scaled_interval(g: sympy.Expr, lo: sympy.Expr, up: sympy.Expr):
     raise ValueError(f"the sign of the gain {g} is unknown: use a number or a positive symbol")
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_loop_intervals_numeric_matches_symbolic",
+    equations=("5.74", "5.77", "5.83"),
+)
 def interval_loop_polynomial(
     num_lower: Sequence[Any], num_upper: Sequence[Any],
     den_lower: Sequence[Any], den_upper: Sequence[Any],
@@ -247,6 +282,12 @@ def _split(K: sympy.Poly) -> tuple[sympy.Expr, sympy.Expr]:
     return N, sympy.expand(K.as_expr() - N)
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_thesis_combination_numerically",
+    equations=("5.115", "5.116", "5.117", "5.118", "5.119", "5.120", "5.121", "5.122", "5.123",
+               "5.124", "5.125", "5.126", "5.127", "5.128", "5.129", "5.130", "5.80", "5.83",
+               "5.113", "5.114"),
+)
 def thesis_combination(K1: sympy.Poly, K2: sympy.Poly) -> sympy.Poly:
     """The thesis's combined polynomial of (5.115)-(5.130) for loop polynomials ``K1`` (cart,
     from (5.80)) and ``K2`` (angle, from (5.83)): ``1 - N1/D1 + N2/D2 = 0`` with ``N = K(0)``,
@@ -260,6 +301,10 @@ def thesis_combination(K1: sympy.Poly, K2: sympy.Poly) -> sympy.Poly:
     return sympy.Poly(q, s)
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_true_form_is_the_coupled_loop",
+    "tests/test_kharitonov.py::test_cips_true_loop_function_is_true_combination",
+)
 def true_combination(
     num1: Sequence[Any], den1: Sequence[Any], num2: Sequence[Any], den2: Sequence[Any],
     gains1: Sequence[Any], gains2: Sequence[Any], s: sympy.Symbol | None = None,
@@ -281,11 +326,16 @@ def true_combination(
     return sympy.Poly(sympy.expand(s * d1 * d2 - n1 * c1 * d2 + n2 * c2 * d1), s)
 
 
+@not_derivation("maps a pair of Kharitonov polynomials to its thesis equation number (a label)")
 def equation_number(i: int, j: int) -> str:
     """Thesis equation of the pair (cart K_x^i, angle K_θ^j): ``(5.115)`` .. ``(5.130)``."""
     return f"(5.{115 + 4 * (i - 1) + (j - 1)})"
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_numeric_combinations_match_the_symbolic_ones",
+    equations=("5.80", "5.83"),
+)
 def cips_loop_polynomials(s: sympy.Symbol | None = None):
     """The cart and angle Kharitonov polynomials (5.80) and (5.83) in the thesis's symbols.
 
@@ -303,6 +353,11 @@ def cips_loop_polynomials(s: sympy.Symbol | None = None):
     return kharitonov_polynomials(*cart, s), kharitonov_polynomials(*angle, s), names
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_numeric_combinations_match_the_symbolic_ones",
+    equations=("5.115", "5.116", "5.117", "5.118", "5.119", "5.120", "5.121", "5.122", "5.123",
+               "5.124", "5.125", "5.126", "5.127", "5.128", "5.129", "5.130"),
+)
 def cips_combined_polynomials(s: sympy.Symbol | None = None) -> dict[tuple[int, int], sympy.Poly]:
     """The 16 polynomials (5.115)-(5.130) as the thesis forms them, symbolically:
     ``{(i, j): thesis_combination(K_x^i, K_θ^j)}`` (see :func:`equation_number`)."""
@@ -313,6 +368,10 @@ def cips_combined_polynomials(s: sympy.Symbol | None = None) -> dict[tuple[int, 
     }
 
 
+@verified_by(
+    "tests/test_kharitonov.py::test_cips_true_loop_function_is_true_combination",
+    equations=("5.66", "5.70"),
+)
 def cips_true_polynomial(s: sympy.Symbol | None = None):
     """The true two-loop CIPS polynomial ``1 - P1 C1 + P2 C2 = 0`` with ``P1 = b1/s^2`` (5.66),
     ``P2 = b2/(s^2 - a3)`` (5.70) and the two PIDs: ``s^3 (s^2 - a3) - b1 c1 (s^2 - a3) +

@@ -31,6 +31,8 @@ from types import SimpleNamespace
 
 import sympy
 
+from derive.checks import not_derivation, verified_by
+
 __all__ = [
     "symbols",
     "plant_coefficients",
@@ -42,6 +44,7 @@ __all__ = [
 ]
 
 
+@not_derivation("an accessor of the module's SymPy symbols")
 @functools.cache
 def symbols() -> SimpleNamespace:
     """``b0, b1, b2, K`` (the script 𝒦 of (6.13)), ``p13, p23, p33``, ``R``, ``lam``,
@@ -62,6 +65,7 @@ def symbols() -> SimpleNamespace:
     )
 
 
+@verified_by("tests/test_worst_case.py::test_plant_coefficients_b0", equations=("6.13",))
 def plant_coefficients(printed: bool = False) -> dict[str, sympy.Expr]:
     """(6.13): ``{"K", "b0", "b1", "b2", "sigma"}`` in the physical parameters (R_droop is the
     droop R).  ``printed=True`` gives the printed ``b0 = 1 + K_P/(σ R)``."""
@@ -77,6 +81,10 @@ def plant_coefficients(printed: bool = False) -> dict[str, sympy.Expr]:
     }
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_qrawcp_against_the_numeric_riccati_design",
+    equations=("6.27",),
+)
 def closed_loop(printed: bool = False) -> dict[str, sympy.Expr]:
     """(6.27): ``{"c0", "c1", "c2"}`` of ``s^3 + c2 s^2 + c1 s + c0``.  Corrected: ``c_i = b_i +
     𝒦^2 p_{i+1,3}/R``; printed: R = 1 and ``c0 = b1 + p13 𝒦^2``."""
@@ -88,6 +96,10 @@ def closed_loop(printed: bool = False) -> dict[str, sympy.Expr]:
             "c2": S.b2 + S.p33 * S.K**2 / S.R}
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_qrawcp_against_the_numeric_riccati_design",
+    equations=("6.15",),
+)
 def pid_loop() -> dict[int, sympy.Expr]:
     """(6.15): ``{power: coefficient}`` of ``s^4 + b2 s^3 + (b1 + 𝒦 ρ_d) s^2 + (b0 + 𝒦 ρ_p) s +
     𝒦 ρ_i`` (derived as ``s (s^3 + b2 s^2 + b1 s + b0) + 𝒦 (ρ_d s^2 + ρ_p s + ρ_i)``)."""
@@ -98,6 +110,10 @@ def pid_loop() -> dict[int, sympy.Expr]:
     return {k: p.coeff_monomial(S.s**k) for k in range(5)}
 
 
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 def printed_gains() -> dict[str, sympy.Expr]:
     """(6.32) exactly as printed (R = 1; ``b1`` where ``b0`` belongs, λ missing from p4)."""
     S = symbols()
@@ -126,12 +142,20 @@ def _corrected() -> tuple[dict, sympy.Expr]:
     return gains, residual
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_qrawcp_against_the_numeric_riccati_design",
+    equations=("6.32",),
+)
 def corrected_gains() -> dict[str, sympy.Expr]:
     """The corrected (6.32): ``{"rho_p", "rho_i", "rho_d", "lam"}`` (see the module docstring),
     in ``b0, b1, b2, 𝒦, p13, p23, p33, R``."""
     return dict(_corrected()[0])
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_qrawcp_against_the_numeric_riccati_design",
+    equations=("6.32",),
+)
 def corrected_residual() -> sympy.Expr:
     """The unmatched s^3 coefficient, target - achieved: ``2 𝒦^2 p33/R`` (= 2λ)."""
     return _corrected()[1]

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import sympy
 
+from derive.checks import verified_by
 from derive.errors import InputError
 
 __all__ = ["LqgSymbolic", "lqg_symbolic", "position_matching", "riccati_residuals",
@@ -85,6 +86,11 @@ def _realisation(n: int):
     return A, B, C
 
 
+@verified_by(
+    "tests/test_lqg.py::test_closed_form_matches_numeric",
+    "tests/test_lqg.py::test_closed_form_n2_riccati_residual_numeric",
+    equations=("3.117", "3.120"),
+)
 @functools.cache
 def lqg_symbolic(n: int) -> LqgSymbolic:
     """The closed-form LQG design of order ``n`` in {1, 2} (see the module docstring)."""
@@ -130,6 +136,10 @@ def lqg_symbolic(n: int) -> LqgSymbolic:
                        regulator_poly=reg_poly, filter_poly=filt_poly, num=num, den=den)
 
 
+@verified_by(
+    "tests/test_lqg.py::test_closed_form_n2_riccati_residual_numeric",
+    equations=("3.117", "3.120"),
+)
 def riccati_residuals(sol: LqgSymbolic) -> tuple[sympy.Matrix, sympy.Matrix]:
     """The residuals of (3.117) and (3.120) for the closed-form solution (zero matrices)."""
     A, B, C = sol.A, sol.B, sol.C
@@ -142,6 +152,10 @@ def riccati_residuals(sol: LqgSymbolic) -> tuple[sympy.Matrix, sympy.Matrix]:
 
 # ---- LQG-QRAWCP matching of Section 3.6 -------------------------------------------------------
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lqg_matchings_place_the_poles",
+    equations=("3.131", "3.132", "3.133", "3.134", "3.135"),
+)
 @functools.cache
 def position_matching() -> dict[str, sympy.Expr]:
     """(3.131)-(3.135): match ``tau s^3 + (K Kd + a0) s^2 + K Kp s + K Ki`` (divided by tau)
@@ -169,6 +183,10 @@ def position_matching() -> dict[str, sympy.Expr]:
     }
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lqg_matchings_place_the_poles",
+    equations=("3.141", "3.142"),
+)
 @functools.cache
 def velocity_matching() -> dict[str, sympy.Expr]:
     """(3.141)-(3.142): match ``(tau + K Kd) s^2 + (K Kp + a0) s + K Ki`` with

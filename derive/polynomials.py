@@ -18,6 +18,7 @@ from typing import Any
 
 import sympy
 
+from derive.checks import not_derivation, verified_by
 from derive.errors import InputError
 
 __all__ = [
@@ -43,6 +44,7 @@ def _as_sympy(x: Any) -> sympy.Expr:
     return sympy.sympify(x, strict=True)
 
 
+@not_derivation("builds a sympy.Poly from a coefficient list")
 def poly_from_coeffs(coeffs: Sequence[Any] | sympy.Poly, s: sympy.Symbol | None = None):
     """``sympy.Poly`` in ``s`` from coefficients, highest power first (numbers or expressions).
 
@@ -60,6 +62,10 @@ def poly_from_coeffs(coeffs: Sequence[Any] | sympy.Poly, s: sympy.Symbol | None 
     return sympy.Poly(sympy.Add(*(c * s ** (n - k) for k, c in enumerate(items))), s)
 
 
+@verified_by(
+    "tests/test_polynomials.py::test_roots_equal_python_control_closed_loop_poles",
+    equations=("3.19",),
+)
 def pid_loop_polynomial(
     num: Sequence[Any],
     den: Sequence[Any],
@@ -82,6 +88,10 @@ def pid_loop_polynomial(
     return sympy.Poly(sympy.expand(s * d + n * (Kd * s**2 + Kp * s + Ki)), s)
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_pi_loop_polynomial_roots_are_the_feedback_poles",
+    equations=("3.19",),
+)
 def pi_loop_polynomial(
     num: Sequence[Any],
     den: Sequence[Any],
@@ -93,6 +103,7 @@ def pi_loop_polynomial(
     return pid_loop_polynomial(num, den, Kp, Ki, 0, s)
 
 
+@not_derivation("reads a polynomial's coefficients, constant term first")
 def coeffs_low_first(poly: sympy.Poly | Sequence[Any], degree: int | None = None) -> list:
     """Coefficients of ``poly`` from ``s^0`` up to ``s^degree``, zeros padded.
 
@@ -116,6 +127,7 @@ def coeffs_low_first(poly: sympy.Poly | Sequence[Any], degree: int | None = None
     return low + [sympy.Integer(0)] * (degree + 1 - len(low))
 
 
+@verified_by("tests/test_polynomials.py::test_poly_from_roots_round_trip")
 def poly_from_roots(roots: Iterable[Any], s: sympy.Symbol | None = None) -> sympy.Poly:
     """Monic ``prod_i (s - r_i)`` as a ``sympy.Poly`` in ``s``.
 
@@ -130,6 +142,7 @@ def poly_from_roots(roots: Iterable[Any], s: sympy.Symbol | None = None) -> symp
     return sympy.Poly(sympy.expand(expr), s)
 
 
+@not_derivation("reads the coefficients of a plant object (input conversion)")
 def plant_coefficients(plant: Any, *, symbolic: Iterable[str] | None = None,
                        what: str = "plant") -> tuple[list, list]:
     """``(num, den)`` coefficients (highest power first; SymPy numbers or expressions) of ONE

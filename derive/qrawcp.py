@@ -51,6 +51,7 @@ from types import MappingProxyType, SimpleNamespace
 
 import sympy
 
+from derive.checks import not_derivation, verified_by
 from derive.errors import InputError
 
 __all__ = [
@@ -70,6 +71,7 @@ RULES = ("kd", "value", "dominant", "coefficient", "s3")
 GAINS = ("L", "Kp", "Ki", "Kd")
 
 
+@not_derivation("an accessor of the module's SymPy symbols")
 @functools.cache
 def plant_symbols(n: int) -> SimpleNamespace:
     """Symbols for order n: ``a`` (a0..a_{n-1}), ``c`` (c0..c_{n-1}), ``b0``, ``L``, ``lam``,
@@ -89,6 +91,7 @@ def plant_symbols(n: int) -> SimpleNamespace:
     )
 
 
+@not_derivation("an accessor of the module's SymPy symbols")
 @functools.cache
 def numerator_symbols(m: int) -> tuple:
     """``(b0, b1, ..., b_m)``: the numerator coefficients, low power first (``b0`` is the symbol
@@ -96,6 +99,7 @@ def numerator_symbols(m: int) -> tuple:
     return tuple(sympy.Symbol(f"b{k}", real=True) for k in range(m + 1))
 
 
+@not_derivation("an accessor of the module's SymPy symbols")
 @functools.cache
 def P_symbols(n: int) -> sympy.Matrix:
     """The symmetric Riccati solution ``P`` with entries ``p_jk`` (1-based, ``p_jk = p_kj``)."""
@@ -188,6 +192,13 @@ def _kind(rule: str) -> str:
     return kind
 
 
+@verified_by(
+    "tests/test_qrawcp.py::test_value_rule_properties",
+    "tests/test_qrawcp.py::test_anchor_rules_properties",
+    "tests/test_qrawcp.py::test_matching_with_zeros_solves_the_full_loop_polynomial",
+    equations=("3.11", "3.12", "3.13", "3.14", "3.15", "3.16", "3.17", "3.18", "3.19", "3.20",
+               "3.21"),
+)
 def matching(n: int, rule: str, pi: bool = False, m: int = 0) -> Matching:
     """The cached symbolic QRAWCP matching for plant order n (>= 2), numerator degree ``m``
     (0: all-pole ``b0/den``; 1..n-1, or n for the PI design: a plant with zeros) and a rule.
@@ -414,6 +425,10 @@ def _c_to_P(n: int) -> dict:
     return {S.c[i]: S.a[i] + P[i, n - 1] / S.r for i in range(n)}
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_qrawcp_formulas_through_P_equal_the_numeric_design",
+    equations=("3.53", "3.54", "3.63"),
+)
 def in_terms_of_P(m: Matching, staged: bool = False) -> dict[str, sympy.Expr]:
     """The matching's formulas with ``c_i = a_i + p_{i+1,n}/r`` substituted (for the report).
 
@@ -424,6 +439,10 @@ def in_terms_of_P(m: Matching, staged: bool = False) -> dict[str, sympy.Expr]:
     return {k: sympy.cancel(sympy.sympify(v).subs(sub)) for k, v in src.items()}
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_qrawcp_formulas_through_P_equal_the_numeric_design",
+    equations=("3.18", "3.52", "3.62"),
+)
 def target_in_terms_of_P(n: int) -> dict[int, sympy.Expr]:
     """Target coefficients (3.18)/(3.52)/(3.62) with the c_i written through P."""
     S = plant_symbols(n)
@@ -431,6 +450,10 @@ def target_in_terms_of_P(n: int) -> dict[int, sympy.Expr]:
     return {j: sympy.expand(v.subs(sub)) for j, v in _target(S).items()}
 
 
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 def thesis_3_21() -> dict[str, sympy.Expr]:
     """The generic formulas (3.21) exactly as printed (thesis convention ``B = b0 e_n``,
     gains ``k1, k2, k3, k_n``, added factor ``(s + lambda')``):
@@ -454,6 +477,10 @@ def thesis_3_21() -> dict[str, sympy.Expr]:
     }
 
 
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 def example1_as_printed() -> dict[str, sympy.Expr]:
     """Example 1's formulas as the thesis evaluated them ((3.53)-(3.54) with its slips):
     ``lam = Kd - p11`` (p11 where p22 belongs), ``Kp = p12 + lam (a1 + p12)``,

@@ -60,6 +60,7 @@ from sympy.core.mul import _mulsort
 from sympy.polys.polyutils import dict_from_expr
 from sympy.polys.rings import PolyRing
 
+from derive.checks import not_derivation, verified_by
 from derive.errors import InputError
 from derive.parse import MAX_DEGREE, MAX_TEXT_LENGTH, _Parser, _tokenize
 
@@ -681,6 +682,12 @@ class _NeedEpsilon(Exception):
     """A zero pivot occurred while building the array without ε."""
 
 
+@verified_by(
+    "tests/test_routh.py::test_sign_changes_equal_rhp_roots",
+    "tests/test_routh.py::test_all_small_polynomials",
+    "tests/test_sweep.py::test_routh_margin_against_the_symbolic_array",
+    equations=("5.24",),
+)
 def routh_array(poly: Any, s: sympy.Symbol | None = None,
                 eps: sympy.Symbol = EPSILON) -> RouthArray:
     """The Routh array of ``poly`` (coefficients highest power first, a ``Poly`` or an
@@ -807,6 +814,7 @@ def _build(coeffs: list[sympy.Expr], s: sympy.Symbol, eps: sympy.Symbol,
                       auxiliary_polynomials=aux, lowest_terms=lowest)
 
 
+@verified_by("tests/test_routh.py::test_k_family_third_order", equations=("5.26",))
 def test_function(poly: Any, s: sympy.Symbol | None = None) -> sympy.Expr:
     """Krishnamurthi's test function: the ``s^1``-row entry of the Routh array (5.26)."""
     return routh_array(poly, s).test_function
@@ -866,6 +874,7 @@ class RootCounts:
         }
 
 
+@verified_by("tests/test_routh_axis.py::test_all_small_polynomials_against_numpy")
 def root_counts(poly: Any, s: sympy.Symbol | None = None, *,
                 eps: sympy.Symbol = EPSILON) -> RootCounts:
     """Exact numbers of right-half-plane, left-half-plane and imaginary-axis roots of ``poly``
@@ -1147,6 +1156,11 @@ class RouthAnalysis:
     degree_drop: list[sympy.Expr]
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_routh_analysis_against_numpy_roots",
+    "tests/test_plant_objects.py::test_routh_forms",
+    equations=("5.24", "5.26"),
+)
 def routh_analysis(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None = None,
                    eps: sympy.Symbol = EPSILON, *, pid=None) -> RouthAnalysis:
     """The Routh array, Krishnamurthi's critical values and the Hurwitz intervals of ``poly``
@@ -1175,6 +1189,12 @@ def routh_analysis(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None 
     )
 
 
+@verified_by(
+    "tests/test_routh.py::test_k_family_third_order",
+    "tests/test_routh.py::test_k_family_fourth_order",
+    "tests/test_plant_objects.py::test_routh_forms",
+    equations=("5.26", "5.27", "5.28", "5.29", "5.30"),
+)
 def critical_values(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None = None,
                     eps: sympy.Symbol = EPSILON, *, pid=None) -> list[sympy.Expr]:
     """Krishnamurthi's critical parameter values: the sorted real roots of the numerator of the
@@ -1202,6 +1222,11 @@ def _critical(arr: RouthArray, param: sympy.Symbol, eps: sympy.Symbol) -> list[s
     return [r.exact for r in _sorted_roots(factors)]
 
 
+@verified_by(
+    "tests/test_routh.py::test_family_third_order_scan",
+    "tests/test_routh.py::test_family_linear_in_parameter_scan",
+    "tests/test_routh.py::test_several_stable_intervals",
+)
 def hurwitz_intervals(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None = None,
                       eps: sympy.Symbol = EPSILON, *, pid=None) -> list[tuple[Any, Any]]:
     """The exact set of ``param`` values for which ``poly`` is Hurwitz, as sorted disjoint open
@@ -1294,6 +1319,7 @@ def _tokens(text: str, names: tuple[str, str], what: str) -> list:
     return tokens
 
 
+@not_derivation("parses user input (a polynomial in s with coefficients in one parameter)")
 def parse_param_poly(text: str, param: str, var: str = "s", *, what: str = "polynomial",
                      max_degree: int = MAX_DEGREE, max_param_degree: int = MAX_DEGREE,
                      ) -> tuple[list[sympy.Expr], sympy.Symbol, sympy.Symbol]:

@@ -24,6 +24,7 @@ from fractions import Fraction
 
 import sympy as sp
 
+from derive.checks import not_derivation, study, verified_by
 from derive.errors import InputError
 
 # --- plant symbols ---------------------------------------------------------------------------
@@ -51,6 +52,7 @@ PLANT_SYMBOLS: dict[str, sp.Symbol] = {
 }
 
 
+@not_derivation("reads one rule constant from the data")
 def constant(value) -> sp.Expr:
     """A rule constant from the data: int, float (read as the decimal it prints), ``"p/q"``,
     ``"inf"`` or the name of a plant symbol (IMC numerators ``"b1"``/``"b2"``)."""
@@ -130,6 +132,9 @@ FORMS: dict[str, Form] = {f.name: f for f in [
 ]}
 
 
+@not_derivation(
+    "builds the SymPy expression of a rule-table entry (data from numeric/rules/*.toml)"
+)
 def build(spec: Mapping) -> sp.Expr:
     """SymPy expression of one term ``{form = ..., <constants>}`` (``nan`` for ``"none"``)."""
     form = FORMS.get(spec.get("form", ""))
@@ -142,6 +147,7 @@ def build(spec: Mapping) -> sp.Expr:
     return form.build({n: constant(spec[n]) for n in form.constants})
 
 
+@not_derivation("a rule form with unknown constants (input of match_constants)")
 def template(form_name: str) -> tuple[sp.Expr, dict[str, sp.Symbol]]:
     """The form with unknown constants ``c_<name>`` (for :func:`match_constants`)."""
     form = FORMS[form_name]
@@ -149,6 +155,11 @@ def template(form_name: str) -> tuple[sp.Expr, dict[str, sp.Symbol]]:
     return form.build(unknowns), unknowns
 
 
+@verified_by(
+    study("ch2/rules",
+              "the constants rewritten from the cited 1942/1952/1953 rules against the printed "
+              "Tables 2.1-2.5 and (2.6)-(2.7)"),
+)
 def match_constants(expr: sp.Expr, form_name: str, subs: Mapping | None = None) -> dict:
     """Rewrite ``expr`` into the shape ``form_name`` and return its constants (exact).
 
@@ -185,6 +196,7 @@ def _fmt_number(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
+@not_derivation("renders a rule term as the thesis prints it (text)")
 def render(spec: Mapping, names: Mapping[str, str] | None = None) -> str:
     """Plain-text rendering of a term as the thesis prints it (``1.35/G_p (τ/τ_d + 0.185)``).
 

@@ -29,6 +29,8 @@ from collections.abc import Sequence
 
 import sympy as sp
 
+from derive.checks import not_derivation, verified_by
+
 __all__ = ["Kd", "Ki", "Kp", "boundary_functions", "characteristic", "check_boundary",
            "closed_form", "coefficients", "delta_jw", "equations", "even_odd", "poly",
            "printed_boundary", "printed_discrepancy", "s", "w"]
@@ -50,6 +52,7 @@ def _coeffs(p: Sequence) -> list[sp.Expr]:
     return c
 
 
+@not_derivation("builds an expression in s from a coefficient list")
 def poly(p: Sequence) -> sp.Expr:
     """``p[0] s^n + ... + p[n]`` as an expression in ``s``."""
     c = _coeffs(p)
@@ -57,6 +60,7 @@ def poly(p: Sequence) -> sp.Expr:
     return sp.Add(*[ci * s ** (n - i) for i, ci in enumerate(c)])
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_sbl_steps_numerically", equations=("2.23",))
 def even_odd(p: Sequence) -> tuple[sp.Expr, sp.Expr]:
     """(2.23): ``(Pe(-w^2), Po(-w^2))`` with ``p(jw) = Pe(-w^2) + j w Po(-w^2)``."""
     c = _coeffs(p)[::-1]  # low power first
@@ -65,11 +69,17 @@ def even_odd(p: Sequence) -> tuple[sp.Expr, sp.Expr]:
     return sp.expand(even.subs(_u, -(w**2))), sp.expand(odd.subs(_u, -(w**2)))
 
 
+@verified_by(
+    "tests/test_sbl.py::test_characteristic_polynomial_is_the_sympy_one",
+    "tests/test_cli_sbl.py::test_point_agrees_with_closed_loop_roots",
+    equations=("2.21", "2.22"),
+)
 def characteristic(num: Sequence, den: Sequence) -> sp.Expr:
     """``Delta(s) = s D(s) + (Kd s^2 + Kp s + Ki) N(s)``: ``1 + C G = 0`` times ``s D``."""
     return sp.expand(s * poly(den) + (Kd * s**2 + Kp * s + Ki) * poly(num))
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_sbl_steps_numerically", equations=("2.24",))
 def delta_jw(num: Sequence, den: Sequence) -> tuple[sp.Expr, sp.Expr]:
     """(2.24): real and imaginary parts of ``Delta(jw)`` from the even/odd parts."""
     ne, no = even_odd(num)
@@ -79,6 +89,7 @@ def delta_jw(num: Sequence, den: Sequence) -> tuple[sp.Expr, sp.Expr]:
     return sp.expand(re), sp.expand(im)
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_sbl_steps_numerically", equations=("2.27",))
 def coefficients(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     """(2.27): ``P, Q, R, S, T, U, X, Y`` as expressions in ``omega``."""
     ne, no = even_odd(num)
@@ -89,6 +100,10 @@ def coefficients(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     }
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_sbl_steps_numerically",
+    equations=("2.28", "2.29"),
+)
 def equations(num: Sequence, den: Sequence) -> tuple[sp.Eq, sp.Eq]:
     """(2.28) and (2.29): ``Kp P + Ki Q + Kd R = X`` and ``Kp S + Ki T + Kd U = Y``."""
     c = coefficients(num, den)
@@ -106,6 +121,10 @@ def _solve(c: dict, x: sp.Expr, y: sp.Expr) -> dict[str, sp.Expr]:
     }
 
 
+@verified_by(
+    "tests/test_sbl.py::test_numeric_boundary_is_the_sympy_one_and_zeroes_delta",
+    equations=("2.30", "2.31"),
+)
 def boundary_functions(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     """The corrected boundary ``{"Kp": Kp(omega), "Ki": Ki(omega, K_d)}`` for a fixed ``K_d``.
 
@@ -115,12 +134,20 @@ def boundary_functions(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     return _solve(c, c["X"] - Kd * c["R"], c["Y"] - Kd * c["U"])
 
 
+@verified_by(
+    "tests/test_sbl.py::test_numeric_boundary_is_the_sympy_one_and_zeroes_delta",
+    equations=("2.30", "2.31"),
+)
 def printed_boundary(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     """(2.30)-(2.31) as printed: ``X`` and ``Y`` without the ``K_d`` terms (right for Kd = 0)."""
     c = coefficients(num, den)
     return _solve(c, c["X"], c["Y"])
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_sbl_steps_numerically",
+    equations=("2.30", "2.31"),
+)
 def closed_form(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     """The simplified boundary: ``Kp = -(w^2 Do No + De Ne)/|N|^2``,
     ``Ki = w^2 (Do Ne - De No)/|N|^2 + Kd w^2`` (equal to :func:`boundary_functions`)."""
@@ -133,6 +160,11 @@ def closed_form(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     }
 
 
+@not_derivation(
+    "a symbolic self-check of the boundary "
+    "(tests/test_sbl.py::test_boundary_solves_delta_jw); the boundary carries the numeric "
+    "check"
+)
 def check_boundary(num: Sequence, den: Sequence) -> bool:
     """Substituting the boundary into ``Delta(jw)`` gives 0 (real and imaginary parts), the
     simplified form equals the solved one, and the printed form is right at ``Kd = 0``."""
@@ -148,6 +180,10 @@ def check_boundary(num: Sequence, den: Sequence) -> bool:
     return bool(ok)
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_sbl_steps_numerically",
+    equations=("2.30", "2.31"),
+)
 def printed_discrepancy(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     """corrected minus printed: ``Kp`` 0 (``Kd`` cancels), ``Ki`` ``Kd omega^2``."""
     b, pr = boundary_functions(num, den), printed_boundary(num, den)

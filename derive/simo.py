@@ -21,6 +21,8 @@ from types import SimpleNamespace
 
 import sympy
 
+from derive.checks import not_derivation, verified_by
+
 __all__ = [
     "simo_symbols",
     "characteristic_polynomial",
@@ -36,6 +38,7 @@ __all__ = [
 ROWS = (4, 3, 2, 1, 0)  # row i of (3.40) is the coefficient of s^ROWS[i]
 
 
+@not_derivation("an accessor of the module's SymPy symbols")
 @functools.cache
 def simo_symbols() -> SimpleNamespace:
     """Symbols: s, a10, a11, a20, a21, b1, b2, the six gains and p0..p4, lam1..lam4, lamc."""
@@ -52,6 +55,10 @@ def simo_symbols() -> SimpleNamespace:
     )
 
 
+@verified_by(
+    "tests/test_simo.py::test_characteristic_polynomial_is_3_36",
+    equations=("3.36", "3.37", "3.38"),
+)
 def characteristic_polynomial() -> sympy.Poly:
     """(3.36)-(3.38): ``s D1 D2 + b1 Nc1 D2 + b2 Nc2 D1`` as a Poly in s."""
     S = simo_symbols()
@@ -64,12 +71,20 @@ def characteristic_polynomial() -> sympy.Poly:
     return sympy.Poly(s * D1 * D2 + S.b1 * Nc1 * D2 + S.b2 * Nc2 * D1, s)
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_simo_target_and_generated_matrix_numerically",
+    equations=("3.39",),
+)
 def target_polynomial() -> sympy.Poly:
     """(3.39): ``s^5 + p4 s^4 + p3 s^3 + p2 s^2 + p1 s + p0``."""
     S = simo_symbols()
     return sympy.Poly(S.s**5 + sum(S.p[j] * S.s**j for j in range(5)), S.s)
 
 
+@verified_by(
+    "tests/test_simo.py::test_target_from_poles_3_41_3_46",
+    equations=("3.41", "3.42", "3.43", "3.44", "3.45", "3.46"),
+)
 def target_from_poles() -> dict[sympy.Symbol, sympy.Expr]:
     """(3.41)-(3.46): ``p_j`` from the pole locations lambda1..lambda4 and the compensating pole
     lambda_c, i.e. the coefficients of ``prod (s - lambda)``: ``p_j = (-1)^(5-j) e_(5-j)``.
@@ -91,6 +106,11 @@ class SimoMatching:
     rows: tuple
 
 
+@verified_by(
+    "tests/test_simo.py::test_solve_simo_reproduces_target",
+    "tests/test_simo.py::test_matrix_reproduces_characteristic_polynomial",
+    equations=("3.38", "3.39", "3.40"),
+)
 @functools.cache
 def simo_matching() -> SimoMatching:
     """Coefficient matching of (3.38) with (3.39): the 5 x 6 linear system ``M g = rhs``."""
@@ -108,6 +128,10 @@ def simo_matching() -> SimoMatching:
     return SimoMatching(M=M, rhs=rhs, gains=tuple(S.gains), rows=ROWS)
 
 
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 def printed_3_40() -> tuple[sympy.Matrix, sympy.Matrix]:
     """The matrix and right-hand side of (3.40) exactly as printed."""
     S = simo_symbols()
@@ -130,6 +154,10 @@ def printed_3_40() -> tuple[sympy.Matrix, sympy.Matrix]:
     return M, rhs
 
 
+@not_derivation(
+    "a comparison tool: derived against printed, decided by an exact zero test; the "
+    "derivations it compares carry their checks"
+)
 def compare_with_printed() -> list[dict]:
     """Entries where the printed (3.40) differs from the derivation:
     ``[{"power": j, "column": gain name or "rhs", "derived": expr, "printed": expr}]``."""
@@ -147,6 +175,10 @@ def compare_with_printed() -> list[dict]:
     return out
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_simo_target_and_generated_matrix_numerically",
+    equations=("3.40",),
+)
 def simo_function():
     """Generated vectorised function (derive/codegen.py)
     ``f(a10, a11, a20, a21, b1, b2, p0, p1, p2, p3, p4)`` -> {"M_i_j", "rhs_i"} for (3.40)."""

@@ -51,6 +51,7 @@ from types import MappingProxyType
 import sympy
 
 from derive import kharitonov as dk
+from derive.checks import not_derivation, verified_by
 from derive.errors import InputError
 
 __all__ = [
@@ -110,6 +111,10 @@ def _block_plant(model: str, printed: bool = False) -> tuple[sympy.Expr, sympy.E
     return sympy.expand(S["K_P"] * zero), sympy.expand(G * T * P * (S["T_R"] * s + 1))
 
 
+@verified_by(
+    "tests/test_worst_case.py::test_blocks_agree_with_derive_models_lfc",
+    equations=("6.1", "6.2", "6.3", "6.4"),
+)
 def block_plant(model: str, printed: bool = False) -> tuple[sympy.Expr, sympy.Expr]:
     """``(num, den)`` of ``G_G G_T G_P`` (droop not closed) as expressions in ``s``."""
     return _block_plant(_model(model), printed)
@@ -121,6 +126,11 @@ def _coeffs(expr: sympy.Expr) -> tuple[sympy.Expr, ...]:
     return tuple(sympy.cancel(c) for c in reversed(p.all_coeffs()))
 
 
+@verified_by(
+    "tests/test_worst_case.py::test_characteristic_polynomial_matches_numeric_lfc",
+    "tests/test_worst_case.py::test_bounds_hypothesis_reheat",
+    equations=("6.2", "6.4", "6.33", "6.3"),
+)
 @functools.cache
 def characteristic_polynomial(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]:
     """The thesis's worst-case polynomial before bounding: the denominator of the droop-closed
@@ -130,6 +140,10 @@ def characteristic_polynomial(model: str, printed: bool = False) -> tuple[sympy.
     return _coeffs(den + num / SYMBOLS["R"])
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_worst_case_loop_polynomial_roots_are_the_feedback_poles",
+    equations=("6.1", "6.15"),
+)
 @functools.cache
 def loop_polynomial(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]:
     """The PID loop's characteristic polynomial divided by R: ``s (den + num/R) + num (K_d s^2
@@ -142,6 +156,7 @@ def loop_polynomial(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]
     return _coeffs(s * (den + num / R) + num * (Kd * s**2 + Kp * s + Ki))
 
 
+@verified_by("tests/test_worst_case.py::test_monotonicity_against_finite_differences")
 def monotonicity(expr: sympy.Expr, names) -> dict[str, int | None]:
     """``{name: +1 | -1 | 0 | None}``: the sign of ``d expr / d name`` for positive parameters
     (``None``: SymPy cannot decide it -- then the extremes need not be at a vertex)."""
@@ -180,11 +195,16 @@ def _sign(e: sympy.Expr) -> int | None:
     return None
 
 
+@not_derivation("an accessor of the module's SymPy symbols")
 def interval_symbols(name: str) -> tuple[sympy.Symbol, sympy.Symbol]:
     """``(name_lo, name_hi)``: positive symbols for the ends of a parameter's interval."""
     return (sympy.Symbol(f"{name}_lo", positive=True), sympy.Symbol(f"{name}_hi", positive=True))
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_worst_case_symbolic_bounds_enclose_a_sample",
+    equations=("6.8",),
+)
 @functools.cache
 def symbolic_bounds(model: str, printed: bool = False) -> tuple[tuple, tuple]:
     """``(lower, upper)``: each coefficient of :func:`characteristic_polynomial` with every
@@ -208,6 +228,7 @@ def symbolic_bounds(model: str, printed: bool = False) -> tuple[tuple, tuple]:
     return tuple(lower), tuple(upper)
 
 
+@verified_by("tests/test_worst_case.py::test_symbolic_g3_equals_numeric", equations=("6.11",))
 def symbolic_g3(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]:
     """Theorem 6.1's g3 (constant term first) of :func:`symbolic_bounds`."""
     lower, upper = symbolic_bounds(model, printed)
@@ -215,12 +236,17 @@ def symbolic_g3(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]:
     return tuple(upper[k] if p == "u" else lower[k] for k, p in enumerate(pat))
 
 
+@verified_by("tests/test_worst_case.py::test_symbolic_g3_equals_numeric", equations=("6.11",))
 def g3_pattern(n: int) -> list[str]:
     """Theorem 6.1's g3 = δ^{+-} (6.11) for degree n: ``["u", "l", "l", "u", "u", ...]`` for
     ``s^0 .. s^n`` -- the upper bound of the constant term, lower bounds of s and s^2, ..."""
     return dk.kharitonov_pattern("K3", n)
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_worst_case_kharitonov_polynomials_numerically",
+    equations=("6.9", "6.10", "6.11", "6.12"),
+)
 def kharitonov_polynomials(lower, upper) -> dict[str, sympy.Poly]:
     """(6.9)-(6.12) of the coefficient box (constant term first): :mod:`derive.kharitonov`."""
     return dk.kharitonov_polynomials(list(lower), list(upper), s)
@@ -261,6 +287,10 @@ def _box_items(expr: sympy.Expr, box) -> tuple[list, list, dict]:
     return varied, ends, fixed
 
 
+@verified_by(
+    "tests/test_plantfile.py::test_box_extremes_enclosure_is_an_outer_bound",
+    "tests/test_plantfile.py::test_box_extremes_random_quadratics",
+)
 def bernstein_coefficients(expr: sympy.Expr, box) -> tuple[list, tuple, dict]:
     """The Bernstein form of the polynomial ``expr`` over ``box`` (``{Symbol: (lo, hi)}``).
 
@@ -304,6 +334,7 @@ def bernstein_coefficients(expr: sympy.Expr, box) -> tuple[list, tuple, dict]:
     return varied, degs, a
 
 
+@verified_by("tests/test_plantfile.py::test_box_extremes_random_quadratics")
 def box_sign(expr: sympy.Expr, box) -> int | None:
     """A certified sign of ``expr`` over the box: ``+1`` (``expr >= 0`` everywhere), ``-1``
     (``<= 0``), ``0`` (identically zero) or ``None`` (no certificate: the Bernstein coefficients
@@ -322,6 +353,7 @@ def box_sign(expr: sympy.Expr, box) -> int | None:
     return None
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_box_monotonicity_against_finite_differences")
 def box_monotonicity(expr: sympy.Expr, box) -> dict[sympy.Symbol, int | None]:
     """``{symbol: +1 | -1 | 0 | None}``: the certified sign of ``d expr / d symbol`` over the box
     (:func:`box_sign`) for every symbol of ``expr`` varied by the box (the general-box twin of
@@ -376,6 +408,10 @@ def _critical_extremes(g: sympy.Expr, x: sympy.Symbol, lo: Fraction, hi: Fractio
     return vals
 
 
+@verified_by(
+    "tests/test_plantfile.py::test_box_extremes_exact",
+    "tests/test_plantfile.py::test_box_extremes_random_quadratics",
+)
 def box_extremes(expr: sympy.Expr, box, *, rtol: float = 1e-12) -> Extremes:
     """Exact minimum and maximum of the polynomial ``expr`` over ``box`` (``{Symbol: (lo, hi)}``,
     exact ends; a symbol with ``lo == hi`` is fixed) and how they are proven.

@@ -23,7 +23,8 @@ computation is pidkit's own:
   nonlinear plant and no saturation, and the GUI says so).
 
 Glue only: the interval bounds of the Kharitonov check are the thesis's (5.79)/(5.82) (each
-parameter occurrence bounded on its own), as in ``reports/studies/ch5_robust.py``.
+parameter occurrence bounded on its own), :mod:`numeric.cips_intervals` as in
+``reports/studies/ch5_robust.py``.
 """
 
 from __future__ import annotations
@@ -389,21 +390,17 @@ class GuiModel(param.Parameterized):
             raise InputError("QRAWCP takes a diagonal Q (4 numbers)")
         q = np.diag(Q)
         if s == "CIPS":
+            from numeric import cips_qrawcp
             from numeric.cips import coefficients
-            from numeric.qrawcp import solve_simo
 
             kd = self.controller_values(["qr_Kd1", "qr_Kd2"])
             c = coefficients(self.cips_params(), set="exact")
-            b1, b2, a2 = c["b1"], c["b2"], c["a2"]
-            first = solve_simo((0.0, 0.0), (-a2, 0.0), -b1, b2, -1.0, q=q, r=v["R"],
-                               kd2=kd["qr_Kd2"])
-            lqr_poles = np.array([complex(*p) for p in first.lqr_poles])
-            p1 = float(np.real(np.poly(lqr_poles))[1])
-            L = b2 * kd["qr_Kd2"] - b1 * kd["qr_Kd1"] - p1
-            res = solve_simo((0.0, 0.0), (-a2, 0.0), -b1, b2, -L, q=q, r=v["R"],
-                             kd2=kd["qr_Kd2"])
-            gains = list(res.gains)
-            poles = list(np.roots(res.achieved_poly))
+            p, lqr_poles = cips_qrawcp.lqr_quartic(c, kd["qr_Kd2"], q=q, r=v["R"])
+            design = cips_qrawcp.corrected_design(c, p, kd["qr_Kd1"], kd["qr_Kd2"], q=q,
+                                                  r=v["R"])
+            L = -design["lam5"]
+            gains = list(design["gains"])
+            poles = list(np.roots(design["result"].achieved_poly))
             notes = [f"LQR poles {fmt_poles(lqr_poles)}", f"compensating pole {-L:.5g}",
                      "design model P1 = b1/s², P2 = b2/(s² - a2) (exact set, 5.5.4)"]
             if L <= 0:
@@ -436,21 +433,14 @@ class GuiModel(param.Parameterized):
         """(5.79), (5.82), (5.112) at ``±delta`` of M, m, l, J about the current values:
         ``x1, y1`` (b1), ``x2, y2`` (b2) with the actuator gain, ``x3, y3`` (a3); each
         parameter occurrence bounded on its own (as printed)."""
+        from numeric.cips_intervals import interval_bounds
+
         v = self.system_values("CIPS")
-        M, m, L, J, g, ka = v["M"], v["m"], v["L"], v["J"], v["g"], v["ka"]
-        dM, dm, dL, dJ = delta * M, delta * m, delta * L, delta * J
-        if min(M - dM, m - dm, L - dL, J - dJ) <= 0:
+        try:
+            return interval_bounds(v["M"], v["m"], v["L"], v["J"], v["g"], delta, ka=v["ka"])
+        except ValueError:
             raise InputError("Kharitonov δ: the lower parameter bounds must stay positive "
-                             "(δ < 100 %)")
-        return {
-            "x1": ka / ((M + dM) + (m + dm)), "y1": ka / ((M - dM) + (m - dm)),
-            "x2": ka * (m - dm) * (L - dL) / (((J + dJ) + (m + dm) * (L + dL) ** 2)
-                                              * ((M + dM) + (m + dm))),
-            "y2": ka * (m + dm) * (L + dL) / (((J - dJ) + (m - dm) * (L - dL) ** 2)
-                                              * ((M - dM) + (m - dm))),
-            "x3": (m - dm) * g * (L - dL) / ((J + dJ) + (m + dm) * (L + dL) ** 2),
-            "y3": (m + dm) * g * (L + dL) / ((J - dJ) + (m - dm) * (L - dL) ** 2),
-        }
+                             "(δ < 100 %)") from None
 
     def design_sbl(self) -> Design:
         """The SBL/Kharitonov PID of 5.5.1: the gains (5.18), chosen in the thesis in the

@@ -86,7 +86,11 @@ filtered derivative, on the error or on the measurement; tests/test_adaptive_red
   an impulse of i reaches the plant d samples later.
 * Balancing: the state is kept in the coordinates that balance the first sample's closed
   loop (:func:`numeric.simulate.expm_scaling`); the per-sample exponentials use
-  :func:`numeric.simulate.expm_taylor`.
+  :func:`numeric.simulate.expm_taylor`, recomputed only for the cases whose weights changed
+  (in a batch without delays that has fixed members (alpha = 0): also where expm_taylor's
+  degree or scaling power for the batch changed, with the plan of the whole batch, so that
+  every exponential is the one of the whole batch, bit for bit:
+  :func:`numeric.simulate.expm_taylor_plan`).
 * A batch is padded to one layout (largest plant order, delay columns if any case has a
   delay), so a batch member equals its single run to rounding, bitwise only for the same
   layout; the law amplifies rounding where di/dt passes near 0 (below).
@@ -154,6 +158,7 @@ from numeric.simulate import (
     PIDBlock,
     expm_scaling,
     expm_taylor,
+    expm_taylor_plan,
     pid_realisation,
     plant_realisation,
     signal_slopes,
@@ -549,7 +554,13 @@ def _run(t, dt, cases, lay: _Layout, Sin, wid, k, *, alpha, w0, eps, clip, polic
     ``a' = (G0 + bp P) a`` with the plant-input rows ``P = L^-1 (g S Ua + fd)``, ``L = I - g S
     up`` (S: the weights per input; delayed: ``P = g [v] + fd``), exponentiated by
     :func:`numeric.simulate.expm_taylor` in the coordinates that balance the first step's
-    generator, and recomputed when the weights change."""
+    generator, and recomputed when the weights change (only those of the changed cases).
+
+    Cost (issue 15, measured): a sample is ~45 small array operations on the batch plus the
+    exponential of the changed cases' [W, W] generators (~12 more, and one product per
+    squaring when a diverging law's weights make the generator large): at B = 1-16 the array
+    operations dominate (~20x the time of numeric.simulate, whose loop is two array operations
+    per sample), at B ~ 75 the matrix products of the exponential."""
     B = len(cases)
     nt = t.size
     M, W, ny, nd, nv = lay.M, lay.W, lay.ny, lay.nd, lay.nv
@@ -614,6 +625,8 @@ def _run(t, dt, cases, lay: _Layout, Sin, wid, k, *, alpha, w0, eps, clip, polic
     Phi = expm_taylor(G0dt + bpdt @ P)
     PhiX = np.ascontiguousarray(Phi[:, :M])
     wphi = w.copy()
+    kphi = np.full(B, -1)  # how expm_taylor treated each case's Phi (expm_taylor_plan)
+    subset = bool(np.any(a == 0.0))  # fixed members (else nearly every case changes)
     frozen = bool(np.all(a == 0.0)) or alld  # the step matrix never changes
     # exogenous part of a per sample: [r, d, v, dr/dt, dv/dt] (v filled in the loop)
     ext = np.zeros((nt, B, W - M, 1))
@@ -705,7 +718,18 @@ def _run(t, dt, cases, lay: _Layout, Sin, wid, k, *, alpha, w0, eps, clip, polic
             Wt[n] = w
             if not frozen and (w != wphi).any():  # the step matrix of w_n
                 chg = nod & (w != wphi).any(axis=1) if anyd else None
-                if chg is None or chg.all():
+                if chg is None and subset:  # only where w or expm_taylor's treatment changed
+                    Gn = G0dt + bpdt @ rows_p(S, L)
+                    deg, pw = expm_taylor_plan(Gn)
+                    key = np.full(B, deg) if pw is None else 1000 + pw
+                    need = (w != wphi).any(axis=1) | (key != kphi)
+                    if need.sum() > 0.75 * B:
+                        Phi = expm_taylor(Gn, (deg, pw))
+                    else:
+                        ix = np.flatnonzero(need)
+                        Phi[ix] = expm_taylor(Gn[ix], (deg, None if pw is None else pw[ix]))
+                    kphi = key
+                elif chg is None or chg.all():
                     Phi = expm_taylor(G0dt + bpdt @ rows_p(S, L))
                 else:
                     Phi[chg] = expm_taylor(G0dt[chg] + bpdt[chg] @ rows_p(

@@ -201,8 +201,7 @@ def _ss_fn(set_: str, damping: bool, input_: str, angle_sign: int):
     from derive import codegen
 
     A, B, _ = dcips.state_space(set_, angle_sign, damping, input_)
-    exprs = {f"A_{i}_{j}": A[i, j] for i in range(4) for j in range(4)}
-    exprs.update({f"B_{i}": B[i, 0] for i in range(4)})
+    exprs = {"A": A, "B": B}
     tag = f"{set_}_{'damped' if damping else 'undamped'}_{input_}_{'p' if angle_sign > 0 else 'm'}"
     return codegen.generate(f"cips_state_space_{tag}", exprs, _sym_params(),
                             doc=f"CIPS linear state space ({tag}).")
@@ -322,8 +321,7 @@ def linear_model(params=None, set: str = "exact", model: str = "linearised",
         raise InputError(f"model must be 'linearised' or 'thesis', got {model!r}")
     damp = True if damping is None else bool(damping)
     out = _ss_fn(set, damp, input, angle_sign)(*p.values())
-    A = np.array([[float(out[f"A_{i}_{j}"]) for j in range(4)] for i in range(4)])
-    B = np.array([[float(out[f"B_{i}"])] for i in range(4)])
+    A, B = np.array(out["A"], dtype=float), np.array(out["B"], dtype=float)
     return A, B, C
 
 

@@ -17,6 +17,8 @@ error ``e = r - y`` of a unity-feedback loop after a unit reference step, from `
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.linalg
 import scipy.signal
@@ -24,7 +26,8 @@ import scipy.signal
 from derive.errors import InputError
 from numeric.plant_input import as_num_den
 
-__all__ = ["performance_indices", "ise_lyapunov", "step_error_indices", "INDEX_NAMES"]
+__all__ = ["performance_indices", "ise_lyapunov", "step_error_indices", "INDEX_NAMES",
+           "fixed_sum_share", "baseline_share"]
 
 INDEX_NAMES = ("IE", "ISE", "IAE", "ITSE", "ITAE")
 
@@ -116,3 +119,27 @@ def step_error_indices(num, den=None) -> dict:
     A, B, C, D = scipy.signal.tf2ss(den_red, char)
     ise, itse = ise_lyapunov(A, B, C, None, itse=True)
     return {"ISE": ise, "ITSE": itse}
+
+
+def fixed_sum_share(best: float, fixed_sum: float | None, adaptive: float | None) -> float | None:
+    """``(best - fixed_sum) / (best - adaptive)``: the part of an adaptive policy's improvement
+    over the best single candidate that the fixed sum of the candidates (all weights 1, where
+    the adaptive run starts) already gives.  ``None`` when either value is missing or not
+    finite, or the adaptive run is not better than the best candidate (Sections 4.5, 5.5, 6.5:
+    the "fixed-sum baseline" of the adaptive-policy studies).  Our own measure, not the
+    thesis's."""
+    if fixed_sum is None or adaptive is None or not math.isfinite(adaptive):
+        return None
+    if not best - adaptive > 0:
+        return None
+    return (best - fixed_sum) / (best - adaptive)
+
+
+def baseline_share(idx: dict, names, q: str = "ISE") -> dict:
+    """Best candidate (over ``names``), fixed sum (``idx["sum"]``) and adaptive
+    (``idx["proposed"]``) value of index ``q`` from per-run index dicts (``None`` for a run that
+    diverged), with their :func:`fixed_sum_share` as ``share``."""
+    best = min(idx[n][q] for n in names if idx[n] is not None)
+    fs = None if idx["sum"] is None else idx["sum"][q]
+    ad = None if idx["proposed"] is None else idx["proposed"][q]
+    return {"best": best, "sum": fs, "adaptive": ad, "share": fixed_sum_share(best, fs, ad)}

@@ -101,6 +101,8 @@ __all__ = [
     "nominal",
     "newengland_area",
     "NEWENGLAND_TIES",
+    "TWO_AREA_T12_PRINTED",
+    "TWO_AREA_T12_READ",
     "plant",
     "loop_plant",
     "load_path",
@@ -263,6 +265,13 @@ def newengland_area(H, D, T_G, T_T, R=0.05, B=None) -> AreaParams:
 NEWENGLAND_TIES = ((0, 1, 0.2), (1, 2, 0.2), (0, 2, 0.2))
 
 
+#: Note 2's two-area tie value as printed (``nominal("two_area")`` keeps it).
+TWO_AREA_T12_PRINTED = 0.545
+#: The same value read as the coefficient ``2 pi T12`` of (6.6): our reading, with which the
+#: thesis's PID on both ACEs is stable (see :func:`nominal`); the Case 3 studies use it.
+TWO_AREA_T12_READ = TWO_AREA_T12_PRINTED / (2.0 * math.pi)
+
+
 def nominal(model: str):
     """The thesis's nominal parameters.
 
@@ -285,7 +294,7 @@ def nominal(model: str):
         return case1.replace(T_R=4.2, c=0.35)
     if model == "two_area":
         a = case1.replace(B=0.425)
-        return MultiArea((a, a), ((0, 1, 0.545),))
+        return MultiArea((a, a), ((0, 1, TWO_AREA_T12_PRINTED),))
     table_6_7 = ((35.8, 10.0, 0.15, 0.3), (26.4, 8.0, 0.1, 0.3), (34.5, 14.0, 0.1, 0.3))
     return MultiArea(tuple(newengland_area(*row) for row in table_6_7), NEWENGLAND_TIES)
 

@@ -13,8 +13,8 @@ classical RK4 on ``[plant state, controller state]`` with the controller output 
 evaluated (and saturated) at every stage.  The nonlinear right-hand sides are the SymPy models
 of :mod:`derive.models.cips` (Lagrange, the parameter groups of
 ``grouped_equations_of_motion``) and :mod:`derive.models.rips` (Euler-Lagrange (B.1)-(B.3)),
-turned into ``math``-module code by :func:`sympy.lambdify` (scalar code; ``derive.codegen``
-generates numpy code for batches).  Nothing is typed from the thesis.
+turned into ``math``-module code by :func:`derive.codegen.generate` (``backend="math"``:
+scalar code; its numpy backend generates code for batches).  Nothing is typed from the thesis.
 
 API
 ---
@@ -146,14 +146,15 @@ class LoopResult:
 def _cips_rhs_fn():
     """Scalar (math-module) code of the CIPS accelerations in the groups sigma, kappa, M_t
     (Appendix A angle), from :func:`derive.models.cips.grouped_equations_of_motion`."""
-    import sympy
-
+    from derive import codegen
     from derive.models import cips as dcips
 
     S = dcips.symbols()
     G = dcips.grouped_equations_of_motion()
     args = (S.xd, S.th, S.thd, S.F, S.sigma, S.kappa, S.Mt, S.g, S.b, S.d)
-    return sympy.lambdify(args, (G.xdd, G.thdd), modules="math", cse=True)
+    return codegen.generate("cips_accelerations_scalar", {"xdd": G.xdd, "thdd": G.thdd}, args,
+                            doc="CIPS accelerations in the groups sigma, kappa, M_t (Appendix "
+                                "A angle), scalar code for the nonlinear loop.", backend="math")
 
 
 def cips_plant(params=None) -> Plant:
@@ -172,7 +173,8 @@ def cips_plant(params=None) -> Plant:
 
     def rhs(X, v):
         # the Lagrange accelerations take Appendix A's angle theta_A = -theta
-        xdd, thdd_a = acc(X[1], -X[2], -X[3], ka * v, sigma, kappa, Mt, g, b, d)
+        a = acc(X[1], -X[2], -X[3], ka * v, sigma, kappa, Mt, g, b, d)
+        xdd, thdd_a = a["xdd"], a["thdd"]
         return (X[1], xdd, X[3], -thdd_a)
 
     return Plant("cips", A, B, rhs, ("x", "xdot", "theta", "thetadot"), 0, p.as_dict())
@@ -184,13 +186,17 @@ def _rips_rhs_fn(pvals: tuple):
     the sign convention of (3.146)) with the parameters folded in."""
     import sympy
 
+    from derive import codegen
     from derive.models import rips as drips
 
     S = drips.symbols()
     f = drips.state_equations("V", True, *drips.MODEL, False)
     sub = {sym: sympy.Float(v, 17) for sym, v in zip(S.PARAMS, pvals, strict=True)}
-    exprs = (f[2].xreplace(sub), f[3].xreplace(sub))
-    return sympy.lambdify((S.th, S.al, S.thd, S.ald, S.Vm), exprs, modules="math", cse=True)
+    exprs = {"thdd": f[2].xreplace(sub), "aldd": f[3].xreplace(sub)}
+    return codegen.generate("rips_accelerations_scalar", exprs,
+                            (S.th, S.al, S.thd, S.ald, S.Vm),
+                            doc="RIPS accelerations (B.1)-(B.3), upright alpha = 0, parameters "
+                                "folded in; scalar code for the nonlinear loop.", backend="math")
 
 
 def rips_plant(params: dict | None = None) -> Plant:
@@ -203,8 +209,8 @@ def rips_plant(params: dict | None = None) -> Plant:
     acc = _rips_rhs_fn(tuple(float(p[n]) for n in rips.PARAM_NAMES))
 
     def rhs(X, v):
-        thdd, aldd = acc(X[0], X[1], X[2], X[3], v)
-        return (X[2], X[3], thdd, aldd)
+        a = acc(X[0], X[1], X[2], X[3], v)
+        return (X[2], X[3], a["thdd"], a["aldd"])
 
     return Plant("rips", A, B, rhs, ("theta", "alpha", "thetadot", "alphadot"), 0, p)
 

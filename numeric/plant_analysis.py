@@ -66,7 +66,7 @@ from derive.errors import InputError
 from derive.routh import hurwitz_rational, routh_analysis
 from numeric.plant import PlantFile
 
-__all__ = ["CrossCheck", "PlantAnalysis", "analyse"]
+__all__ = ["CrossCheck", "PlantAnalysis", "analyse", "design_gains", "response_grid"]
 
 FORMAT = 1
 """Version of the analysis result (part of the cache key of ``pidkit plant analyse``)."""
@@ -217,7 +217,7 @@ def _rings_json(polygons, clipped) -> list[dict]:
 # 1. design
 
 
-def _design(pf: PlantFile) -> tuple[tuple | None, dict]:
+def design_gains(pf: PlantFile) -> tuple[tuple | None, dict]:
     num, den = pf.as_floats()
     if pf.controller is not None:
         c = pf.controller
@@ -841,7 +841,7 @@ def _adaptive(pf: PlantFile, checks: list) -> dict:
 # 7. step response, indices, margins
 
 
-def _grid(ctx: _Context, T_r) -> tuple[np.ndarray, str]:
+def response_grid(pf: PlantFile, T_r) -> tuple[np.ndarray, str]:
     """The simulation grid and how it was chosen.  The step response is ``1 + sum_i r_i e^{p_i
     t}`` (partial fractions of ``T_r(s)/s``, ``r_i = N(p_i)/D'(p_i)`` at the simple poles; our
     own: scipy's ``residue`` merges poles closer than its tolerance): the horizon is where every
@@ -861,7 +861,7 @@ def _grid(ctx: _Context, T_r) -> tuple[np.ndarray, str]:
     sig = [(a, pi) for a, pi in modes if a > MODE_EPS and pi.real < 0]
     if not sig:
         sig = [(1.0, pi) for _a, pi in modes if pi.real < 0] or [(1.0, -1.0 + 0j)]
-    horizon = ctx.pf.analysis.horizon
+    horizon = pf.analysis.horizon
     how = "[analysis] horizon"
     if horizon is None:
         horizon = 1.2 * max(math.log(max(a, 10 * MODE_EPS) / MODE_EPS) / -pi.real
@@ -947,7 +947,7 @@ def _specs(ctx: _Context) -> dict:
     pid = PID(Kp, Ki, Kd)
     with _quiet():
         T_r, _, _ = closed_loop_tf(num, den, pid)
-    t, how = _grid(ctx, T_r)
+    t, how = response_grid(ctx.pf, T_r)
     T = float(t[-1])
     try:
         sim = simulate((num, den), pid, t)
@@ -1014,7 +1014,7 @@ def analyse(pf: PlantFile) -> PlantAnalysis:
         timings[name] = round(t1 - t0, 4)
         t0 = t1
 
-    gains, design = _design(pf)
+    gains, design = design_gains(pf)
     lap("design")
     warns = list(pf.warnings)
     if gains is None:

@@ -104,8 +104,7 @@ def _ss_fn(reading: str):
 
     S = drips.symbols()
     A, B, _, _ = drips.state_space(reading, damping=True)
-    exprs = {f"A_{i}_{j}": A[i, j] for i in range(4) for j in range(4)}
-    exprs.update({f"B_{i}": B[i, 0] for i in range(4)})
+    exprs = {"A": A, "B": B}
     return codegen.generate(f"rips_state_space_{reading}", exprs, list(S.PARAMS),
                             doc=f"RIPS linear model (3.146), {reading} reading, with damping.")
 
@@ -175,8 +174,7 @@ def linear_model(params: dict | None = None, reading: str = "corrected"):
     (2x1 zeros); states theta, alpha, theta', alpha'; input the motor voltage."""
     p = resolve(params)
     out = _ss_fn(_reading(reading))(*_pvals(p))
-    A = np.array([[float(out[f"A_{i}_{j}"]) for j in range(4)] for i in range(4)])
-    B = np.array([[float(out[f"B_{i}"])] for i in range(4)])
+    A, B = np.array(out["A"], dtype=float), np.array(out["B"], dtype=float)
     C = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])
     return A, B, C, np.zeros((2, 1))
 

@@ -74,7 +74,8 @@ from numeric.plant_input import as_num_den, is_plant
 from numeric.validate import finite, signal_array, uniform_grid
 
 __all__ = ["PID", "PIDBlock", "SimResult", "simulate", "plant_realisation", "pid_realisation",
-           "closed_loop_tf", "expm", "expm_scaling", "expm_taylor", "signal_slopes"]
+           "closed_loop_tf", "expm", "expm_scaling", "expm_taylor", "expm_taylor_plan",
+           "signal_slopes"]
 
 _DERIVATIVES = ("error", "measurement")
 _ANTI_WINDUP = ("none", "clamp")
@@ -370,48 +371,73 @@ def expm_scaling(A) -> np.ndarray:
     return sc.reshape(*A.shape[:-2], n)
 
 
-def expm_taylor(A) -> np.ndarray:
+def expm_taylor(A, plan=None) -> np.ndarray:
     """``exp`` of a batch ``[..., n, n]`` of matrices that are already balanced (no balancing
     here: :mod:`numeric.adaptive` keeps its state in the coordinates :func:`expm_scaling` gives
     once), by the Taylor polynomial of degree 12 (1-norm <= 0.32) or 16 (<= 0.78), else degree
     16 after scaling by a power of two to 1-norm <= 0.78 (the remainder is then below 2^-53 of
     the result); Paterson-Stockmeyer: 3 + degree/4 - 1 matrix products and one coefficient
     product, no linear solve; one power for a batch whose powers differ by at most 4 (a few
-    extra squarings cost no accuracy), else matrices of one power together.
+    extra squarings cost no accuracy), else each matrix its own power (one polynomial for the
+    batch, the j-th squaring on the matrices whose power is >= j).
 
     Why beside :func:`expm`'s Padé 13: on small matrices the cost is the number of array
     operations, and a matrix exponential once per sample (a generator that changes every
-    sample) has to be cheap; the accuracy is the same (tested against scipy)."""
+    sample) has to be cheap; the accuracy is the same (tested against scipy).
+
+    ``plan``: ``(degree, powers or None)`` for these matrices, from
+    :func:`expm_taylor_plan` of a batch they belong to (default: of ``A`` itself)."""
     A = np.asarray(A, dtype=float)
     n = A.shape[-1]
     batch = A.shape[:-2]
     Af = A.reshape(-1, n, n)
-    if n == 0:
+    if n == 0 or Af.shape[0] == 0:
         return A.copy()
-    colsums = np.abs(Af).sum(axis=-2)
-    top = colsums.max()
-    if top <= _THETA12:  # the common cases (a NaN norm takes the general path)
-        return _taylor(Af, 12).reshape(*batch, n, n)
+    deg, pw = expm_taylor_plan(Af) if plan is None else plan
+    if pw is None:  # the common cases
+        return _taylor(Af, deg).reshape(*batch, n, n)
+    if pw.min() == pw.max():  # one power for all (expm_taylor_plan)
+        R = _taylor(Af / 2.0 ** int(pw.max()), 16)
+        for _ in range(int(pw.max())):
+            R = R @ R
+        return R.reshape(*batch, n, n)
+    # every matrix scaled by its own power, one polynomial for all, then each squared as
+    # often as its power (sorted by power: the j-th squaring on a leading block)
+    order = np.argsort(-pw, kind="stable")
+    pw = pw[order]
+    R = _taylor(Af[order] / np.exp2(pw)[:, None, None], 16)
+    done = 0
+    for c in range(pw.size, 0, -1):  # the leading c matrices: squared up to the c-th power
+        if pw[c - 1] > done:
+            X = R[:c]
+            for _ in range(int(pw[c - 1]) - done):
+                X = X @ X
+            R[:c] = X
+            done = int(pw[c - 1])
+    out = np.empty_like(R)
+    out[order] = R
+    return out.reshape(*batch, n, n)
+
+
+def expm_taylor_plan(A) -> tuple[int, np.ndarray | None]:
+    """How :func:`expm_taylor` treats the batch ``A`` ``[b, n, n]``: ``(degree, None)`` (no
+    scaling) or ``(16, powers [b])``, the scaling power applied to each matrix (the largest
+    for all when they differ by at most 4).  With this plan a sub-batch gives each matrix its
+    exponential in the whole batch bit for bit (numeric.adaptive recomputes only the
+    exponentials whose generator or treatment changed)."""
+    norms = np.abs(A).sum(axis=-2).max(axis=-1)
+    top = norms.max()  # NaN if a matrix has one (then scaled, power 0)
+    if top <= _THETA12:
+        return 12, None
     if top <= _THETA16:
-        return _taylor(Af, 16).reshape(*batch, n, n)
-    norms = colsums.max(axis=-1)
+        return 16, None
     with np.errstate(divide="ignore", invalid="ignore"):
         pw = np.where(norms > _THETA16, np.ceil(np.log2(norms / _THETA16)), 0.0)
     pw[~np.isfinite(pw)] = 0.0
     pw = pw.astype(int)
     if pw.max() - pw.min() <= _SPREAD:  # one power for all: a few extra squarings are harmless
-        R = _taylor(Af / 2.0 ** int(pw.max()), 16)
-        for _ in range(int(pw.max())):
-            R = R @ R
-        return R.reshape(*batch, n, n)
-    out = np.empty_like(Af)
-    for s_ in np.unique(pw):
-        idx = np.flatnonzero(pw == s_)
-        R = _taylor(Af[idx] / 2.0 ** int(s_), 16)
-        for _ in range(int(s_)):
-            R = R @ R
-        out[idx] = R
-    return out.reshape(*batch, n, n)
+        pw[:] = pw.max()
+    return 16, pw
 
 
 def _taylor(X, degree):

@@ -3,7 +3,7 @@ run in-process or as tasks on a ``dask.distributed`` cluster, with identical res
 
 For a plant file (:mod:`numeric.plant`, ``docs/plant-file.md``) and a PID -- the one its
 ``[design]``/``[controller]`` gives, exactly as ``pidkit plant analyse`` computes it
-(:func:`numeric.plant_analysis._design`), or gains given by the caller -- every sample of the
+(:func:`numeric.plant_analysis.design_gains`), or gains given by the caller -- every sample of the
 uncertain parameters gets:
 
 * **closed-loop stability**: the roots of the PID loop's characteristic polynomial ``s den +
@@ -33,11 +33,12 @@ uncertain parameters gets:
   :data:`SIM_BATCH`): step specs (Table 3.4; :func:`numeric.stepspecs.step_specs`, measured
   against the last sample, NaN when unsettled) and the indices (2.32)
   (:func:`numeric.indices.performance_indices`).  The horizon is the one ``plant analyse``
-  chooses for the nominal loop (:func:`numeric.plant_analysis._grid`: every step-response mode
-  of amplitude > 1e-4 decayed below 1e-4, or ``[analysis] horizon``), on :data:`SIM_POINTS`
-  points: the simulator discretises exactly, so the coarse grid only affects the trapezoidal
-  indices and the interpolated crossing times.  A sample slower than the nominal loop may not
-  settle on that horizon (counted: ``simulation.unsettled``; set ``[analysis] horizon``).
+  chooses for the nominal loop (:func:`numeric.plant_analysis.response_grid`: every
+  step-response mode of amplitude > 1e-4 decayed below 1e-4, or ``[analysis] horizon``), on
+  :data:`SIM_POINTS` points: the simulator discretises exactly, so the coarse grid only affects
+  the trapezoidal indices and the interpolated crossing times.  A sample slower than the nominal
+  loop may not settle on that horizon (counted: ``simulation.unsettled``; set
+  ``[analysis] horizon``).
 
 Statistics (:func:`summarise`): the stable fraction (and the Routh verdict's), and per metric
 (``routh_margin``, ``spectral_abscissa`` over all samples; ``overshoot``, ``settling_time``,
@@ -143,9 +144,9 @@ def controller_for(pf: PlantFile, Kp=None, Ki=None, Kd=None, N=None) -> Controll
                              "own, or none to use the plant file's design")
         gains = [finite(g, n) for g, n in ((Kp, "Kp"), (Ki, "Ki"), (Kd or 0.0, "Kd"))]
         return Controller(*gains, N=N, source="given")
-    from numeric.plant_analysis import _design
+    from numeric.plant_analysis import design_gains
 
-    gains, design = _design(pf)
+    gains, design = design_gains(pf)
     if gains is None:
         raise InputError(f"{pf.source}: no controller: the QRAWCP design failed "
                          f"({design['error']}); give --kp --ki [--kd]")
@@ -619,16 +620,15 @@ class SweepResult:
 
 def _horizon(pf: PlantFile, ctl: Controller) -> tuple[float, str]:
     """The nominal loop's step-response horizon as ``plant analyse`` chooses it."""
-    import types
 
-    from numeric.plant_analysis import _grid
+    from numeric.plant_analysis import response_grid
     from numeric.simulate import PID, closed_loop_tf
 
     num, den = pf.as_floats()
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         T_r, _, _ = closed_loop_tf(num, den, PID(ctl.Kp, ctl.Ki, ctl.Kd, N=ctl.N))
-        t, how = _grid(types.SimpleNamespace(pf=pf), T_r)
+        t, how = response_grid(pf, T_r)
     return float(t[-1]), how
 
 

@@ -21,7 +21,8 @@ data Tables 2.1-2.5 are rendered from) and a ``classical`` (or ``corrected``) on
 
 :func:`evaluate` returns the parallel-form gains of ``Kp + Ki/s + Kd s`` together with the
 equivalent ``Ti = Kp/Ki`` and ``Td = Kd/Kp``; it refuses (``InputError``) a plant outside the
-rule's range.  Evaluation is SymPy -> ``lambdify`` of the stored formula (cached).
+rule's range.  Evaluation is SymPy -> :func:`derive.codegen.generate` (``math`` backend, no
+CSE) of the stored formulas (cached).
 """
 
 from __future__ import annotations
@@ -345,13 +346,12 @@ def _compiled(rule: str, variant: str, controller: str):
     syms = sorted(set().union(*(e.free_symbols for e in exprs.values())), key=str)
     names = {s: n for n, s in ra.PLANT_SYMBOLS.items()}
     args = [names[s] for s in syms]
-    funcs = {}
-    for term, e in exprs.items():
-        if e.has(sp.nan):
-            funcs[term] = None
-        else:
-            funcs[term] = sp.lambdify(syms, e, modules="math")
-    return args, funcs
+    from derive import codegen
+
+    defined = {term: e for term, e in exprs.items() if not e.has(sp.nan)}
+    fn = codegen.generate("tuning_rule", defined, syms, backend="math", cse=False,
+                          doc=f"Tuning rule {rule} ({variant}), {controller} terms.")
+    return args, {term: (None if term not in defined else fn) for term in exprs}
 
 
 def ideal_to_parallel(Kp: float, Ti: float, Td: float) -> dict[str, float]:
@@ -414,7 +414,7 @@ def evaluate(rule: str, controller: str = "PID", variant: str | None = None, **p
     args, funcs = _compiled(r.name, variant, controller)
     raw = {}
     for term, f in funcs.items():
-        raw[term] = math.nan if f is None else float(f(*(values[a] for a in args)))
+        raw[term] = math.nan if f is None else float(f(*(values[a] for a in args))[term])
     if r.structure == "ideal":
         Ti = math.inf if math.isnan(raw["Ti"]) else raw["Ti"]
         Td = 0.0 if math.isnan(raw["Td"]) else raw["Td"]

@@ -213,8 +213,17 @@ def _compiled(model: str, gains: tuple | None, printed: bool):
     syms = [dw.SYMBOLS[k] for k in names]
     exprs = _expressions(model, gains, printed)
     monos = tuple(dw.monotonicity(e, names) for e in exprs)
-    funcs = tuple(sympy.lambdify(syms, e, "numpy") for e in exprs)
+    funcs = tuple(_coefficient_function(syms, e) for e in exprs)
     return tuple(exprs), monos, funcs
+
+
+def _coefficient_function(syms, expr):
+    """``f(*params) -> ndarray`` of one coefficient (:func:`derive.codegen.generate`)."""
+    from derive import codegen
+
+    fn = codegen.generate("worst_case_coefficient", {"c": expr}, syms,
+                          doc="One coefficient of the LFC loop polynomial.", cse=False)
+    return lambda *x: fn(*x)["c"]
 
 
 def _bound(f, names, box, mono, seed) -> tuple[float, float, dict, dict, str]:

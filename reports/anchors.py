@@ -14,6 +14,11 @@ first 8 hex digits of the SHA-256 of the id appended (``claim-t5.5-m-nominal-1a2
 of them, so that no anchor depends on which of the ids came first.  The ledger page checks that
 the anchors of the claims it shows are distinct (:func:`check_unique`), which can only fail for
 claims files outside the project (a test's) holding ids that differ only in case or punctuation.
+
+Glossary entries (the definitions on the index page, linked from every status badge and basis
+word of the chapter pages, the errata page and the ledger) have the ids of
+:func:`glossary_anchor` (``status-reproduced``, ``basis-computed``); the templates (a Jinja
+global, :func:`reports.render.environment`) and the ledger's data both take them from here.
 """
 
 from __future__ import annotations
@@ -27,6 +32,9 @@ from functools import lru_cache
 from reports.claims import ClaimsError, claim_files, load_file
 
 PREFIX = "claim-"
+#: The page that holds the glossary, and the kinds of its entries (the id prefix of each).
+GLOSSARY_PAGE = "index.html"
+GLOSSARY_KINDS = ("status", "basis", "artifact", "band")
 HASH_DIGITS = 8
 _OUTSIDE = re.compile(r"[^a-z0-9._-]")
 
@@ -74,3 +82,19 @@ def check_unique(claim_ids: Iterable[str]) -> dict[str, str]:
         owner[a] = cid
         out[cid] = a
     return out
+
+
+def glossary_anchor(kind: str, name: str) -> str:
+    """The HTML id of a glossary entry on the index: ``glossary_anchor("status", "reproduced")``
+    -> ``"status-reproduced"`` (``kind`` one of :data:`GLOSSARY_KINDS`; the name lowercased,
+    characters outside ``[a-z0-9._-]`` as ``-``: the project's names are ``[a-z-]`` words)."""
+    if kind not in GLOSSARY_KINDS:
+        raise ValueError(f"unknown glossary kind {kind!r}: one of {', '.join(GLOSSARY_KINDS)}")
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"a glossary name must be a non-empty string, not {name!r}")
+    return f"{kind}-{_OUTSIDE.sub('-', name.lower())}"
+
+
+def glossary_href(kind: str, name: str) -> str:
+    """The link to a glossary entry from any page of the report: ``index.html#status-...``."""
+    return f"{GLOSSARY_PAGE}#{glossary_anchor(kind, name)}"

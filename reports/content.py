@@ -12,12 +12,15 @@ blocks is a list of *inline parts*, each a plain string or a one-key object::
                                          StudyOutput.table, not this)
 
     "text"  {"code": "text"}  {"em": "text"}  {"strong": "text"}  {"sub": "text"}
-    {"sup": "text"}  {"math": "LaTeX", "text": "the same in plain text"}
+    {"sup": "text"}  {"math": "LaTeX", "text": "the same in plain text"[, "str": "SymPy str form"]}
 
-Formulas are :func:`math` parts: the LaTeX is made where the SymPy expression is (``sympy.latex``)
-together with its plain text (``sympy.sstr``, complete: never cut); the report renders the LaTeX
-with KaTeX and falls back to the text, CSV files get the text and LaTeX files the LaTeX.  A table
-cell of :meth:`reports.study.StudyOutput.table` may be a :func:`math` part as well.
+Formulas are :func:`math` parts, made where the SymPy expression is: its LaTeX
+(``sympy.latex``), its readable plain text (:func:`derive.plaintext.plain`: ``l^2·m^2``,
+``√(x)``, ``ω_n``; complete, never cut) and, where that differs, its SymPy str form
+(``sympy.sstr``: ``l**2*m**2``, machine-readable).  The report renders the LaTeX with KaTeX;
+without JavaScript, in print and for screen readers it shows the plain text; CSV files get the
+str form (:func:`machine_text`) and LaTeX files the LaTeX.  A table cell of
+:meth:`reports.study.StudyOutput.table` may be a :func:`math` part as well.
 
 The report treats this data as untrusted (the study cache is read back from disk):
 :func:`blocks` turns *any* JSON into the canonical form above (unknown shapes become their text),
@@ -27,11 +30,16 @@ markup.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 #: Inline part kinds (besides plain strings) and block kinds.
 INLINE = ("code", "em", "strong", "sub", "sup", "math")
 BLOCKS = ("p", "ul", "h", "pre", "table")
+#: The keys of a formula part.
+_MATH_KEYS = frozenset({"math", "text", "str"})
+#: A plain name (the left side of an :func:`equation` that SymPy can write as a symbol).
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -59,26 +67,47 @@ def sup(text: Any) -> dict:
 
 
 def math(expr: Any = None, *, tex: str | None = None, text: str | None = None) -> dict:
-    """A formula: from a SymPy object (``sympy.latex`` and ``sympy.sstr`` of it), or given as
-    ``tex`` (and optionally ``text``; default the LaTeX itself).  ``tex`` may be combined with
-    ``expr`` to override the LaTeX only (e.g. ``... = 0`` around an expression)."""
+    """A formula: from a SymPy object (``sympy.latex``, :func:`derive.plaintext.plain` and
+    ``sympy.sstr`` of it), or given as ``tex`` and ``text``.  ``tex`` may be combined with
+    ``expr`` to override the LaTeX only (e.g. ``... = 0`` around an expression).  A given
+    ``text`` in SymPy's str form (``Kd*w**2``) is kept as the str form and shown respelled
+    (:func:`derive.plaintext.readable`: ``Kd·w^2``)."""
+    from derive import plaintext
+
     if expr is not None:
         import sympy
 
         tex = sympy.latex(expr) if tex is None else tex
-        text = sympy.sstr(expr) if text is None else text
+        if text is None:
+            return _formula(tex, plaintext.plain(expr), sympy.sstr(expr))
     if tex is None:
         raise ValueError("math() needs an expression or tex=")
-    return {"math": str(tex), "text": str(tex if text is None else text)}
+    if text is None:
+        raise ValueError("math(tex=...) needs text=, the formula in plain text (the LaTeX is "
+                         "not readable as text)")
+    return _formula(tex, plaintext.readable(text), text)
+
+
+def _formula(tex: str, text: str, str_form: str) -> dict:
+    out = {"math": str(tex), "text": str(text)}
+    if str_form != text:
+        out["str"] = str(str_form)
+    return out
 
 
 def equation(lhs: str, expr: Any, *, lhs_tex: str | None = None) -> dict:
-    """``lhs = expr`` as one formula (``lhs_tex`` is the LaTeX of the left side, default
-    ``lhs``)."""
+    r"""``lhs = expr`` as one formula: ``lhs`` is the left side in plain text, ``lhs_tex`` its
+    LaTeX (default: a name such as ``delta4`` as SymPy writes the symbol, ``\delta_{4}``;
+    other text as it is)."""
     import sympy
 
-    return {"math": f"{lhs if lhs_tex is None else lhs_tex} = {sympy.latex(expr)}",
-            "text": f"{lhs} = {sympy.sstr(expr)}"}
+    from derive import plaintext
+
+    if lhs_tex is None:
+        lhs_tex = sympy.latex(sympy.Symbol(lhs)) if _NAME.fullmatch(lhs) else lhs
+    return _formula(f"{lhs_tex} = {sympy.latex(expr)}",
+                    f"{plaintext.readable(lhs)} = {plaintext.plain(expr)}",
+                    f"{lhs} = {sympy.sstr(expr)}")
 
 
 def _parts(args) -> list:
@@ -143,11 +172,14 @@ def _text(x: Any) -> str:
 
 def part(x: Any) -> str | dict:
     """One inline part in canonical form: a string, or ``{kind: text}`` (``math`` with its
-    ``text``); anything else becomes its text."""
-    if isinstance(x, dict) and len(x) in (1, 2):
-        if set(x) == {"math", "text"} or set(x) == {"math"}:
+    ``text`` and, if given, its ``str`` form); anything else becomes its text."""
+    if isinstance(x, dict) and len(x) in (1, 2, 3):
+        if "math" in x and set(x) <= _MATH_KEYS:
             tex = _text(x["math"])
-            return {"math": tex, "text": _text(x.get("text", tex))}
+            out = {"math": tex, "text": _text(x.get("text", tex))}
+            if "str" in x:
+                out["str"] = _text(x["str"])
+            return out
         if len(x) == 1:
             (kind, value), = x.items()
             if kind in INLINE and kind != "math":
@@ -213,4 +245,10 @@ def plain(x: Any) -> str:
 
 def is_math(x: Any) -> bool:
     """Whether a table cell is a formula (:func:`math`)."""
-    return isinstance(x, dict) and "math" in x and set(x) <= {"math", "text"}
+    return isinstance(x, dict) and "math" in x and set(x) <= _MATH_KEYS
+
+
+def machine_text(x: dict) -> str:
+    """The text of a formula part for machines (CSV): its SymPy str form where it has one, else
+    its plain text."""
+    return _text(x.get("str", x.get("text", x.get("math"))))

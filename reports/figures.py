@@ -43,6 +43,13 @@ hand at most ~1,500 min/max-preserving samples per series (:func:`reports.study.
 the number of pixel columns of a panel, so no further decimation is done here.  Nothing is
 rasterised.
 
+**Speed.**  A figure costs its draws (matplotlib text and tick layout, the constrained layout:
+over 80 % of the time; the line data is not what costs, so nothing is decimated further): a panel
+legend is placed on a laid-out draw, so :func:`render_svg` then writes the SVG with one more
+draw (the SVG canvas's ``print_svg``) instead of ``savefig``'s two (a draw only to run the
+layout engine, then the real one) -- the same bytes, a quarter less time.  The pipeline renders
+the figures of a build in its worker processes (``reports.pipeline.FigureSet``).
+
 Byte-stable output: a bare :class:`~matplotlib.figure.Figure` (no pyplot state) saved by
 matplotlib's SVG writer, the default style, a fixed ``svg.hashsalt`` (element ids),
 ``svg.fonttype = "none"`` (text stays text: no embedded glyph outlines, smaller files, selectable
@@ -65,6 +72,7 @@ matplotlib.use("Agg")
 
 import matplotlib.style  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.backends.backend_svg import FigureCanvasSVG  # noqa: E402
 from matplotlib.colors import to_hex  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
@@ -312,7 +320,8 @@ def _figure_legend(fig, handles, labels) -> None:
 
 
 def _panel_legends(fig, grid: np.ndarray, entries: list) -> None:
-    """Rules 2 and 3 of the module docstring, repeated until no legend moves."""
+    """Rules 2 and 3 of the module docstring, repeated until no legend moves.  The layout of
+    the last pass's draw is final (legends moved inside a panel since do not change it)."""
     column = {ax: c for (_r, c), ax in np.ndenumerate(grid)}
     base_width = fig.get_figwidth()
     outside: dict = {}
@@ -338,8 +347,9 @@ def _panel_legends(fig, grid: np.ndarray, entries: list) -> None:
         fig.set_size_inches(base_width + sum(extra.values()) / fig.dpi, fig.get_figheight())
 
 
-def _place_legends(fig, grid: np.ndarray, panels: list[dict]) -> None:
-    """Legends clear of the data (the rules of the module docstring)."""
+def _place_legends(fig, grid: np.ndarray, panels: list[dict]) -> bool:
+    """Legends clear of the data (the rules of the module docstring); True when the figure
+    was laid out (drawn) after the last change that can move its layout."""
     entries = []
     for ax, panel in zip(grid.ravel(), panels, strict=False):
         if panel.get("legend", True) is False:
@@ -348,12 +358,13 @@ def _place_legends(fig, grid: np.ndarray, panels: list[dict]) -> None:
         if handles:
             entries.append((ax, handles, labels))
     if not entries:
-        return
+        return False
     shared = _shared(entries)
     if shared is not None:
         _figure_legend(fig, *shared)
-    else:
-        _panel_legends(fig, grid, entries)
+        return False
+    _panel_legends(fig, grid, entries)
+    return True
 
 
 # ---- the SVG ----------------------------------------------------------------------------------
@@ -383,6 +394,11 @@ def _banner(fig, fid: str) -> None:
 
 def _draw(figure: dict) -> Figure:
     """The laid-out matplotlib figure of one figure dict (call inside :func:`_style`)."""
+    return _draw_laid_out(figure)[0]
+
+
+def _draw_laid_out(figure: dict) -> tuple[Figure, bool]:
+    """:func:`_draw`, and whether the figure was drawn (laid out) since its last change."""
     fid = figure.get("id", "?")
     panels = figure.get("panels") or []
     if not panels:
@@ -399,8 +415,7 @@ def _draw(figure: dict) -> Figure:
         ax.set_visible(False)
     if figure.get("simulated"):
         _banner(fig, fid)
-    _place_legends(fig, grid, panels)
-    return fig
+    return fig, _place_legends(fig, grid, panels)
 
 
 _COORDINATE_ATTR = re.compile(r'\b(d|x|y)="([^"]*)"')
@@ -422,9 +437,15 @@ def render_svg(figure: dict) -> str:
     """The SVG text of one figure dict (deterministic; see the module docstring)."""
     fid = str(figure.get("id", "?"))
     title = figure.get("title") or ""
+    metadata = {**METADATA, "Title": f"{fid}: {title}" if title else fid}
     with _style():
-        fig = _draw(figure)
+        fig, laid_out = _draw_laid_out(figure)
         buf = io.StringIO()
-        fig.savefig(buf, format="svg",
-                    metadata={**METADATA, "Title": f"{fid}: {title}" if title else fid})
+        if laid_out:
+            # savefig would first draw the figure once more only to run the layout engine,
+            # which the legend placement's last draw did; the SVG canvas's own print draws
+            # (and lays out) once
+            FigureCanvasSVG(fig).print_svg(buf, metadata=metadata)
+        else:
+            fig.savefig(buf, format="svg", metadata=metadata)
     return _round_coordinates(buf.getvalue())

@@ -15,6 +15,13 @@ artifact, study, group, quantity, values, diagnosis or notes).  ``ledger.html#<a
 (:func:`reports.anchors.claim_anchor`) scrolls to that claim's row and highlights it, clearing
 any filter that hides it.  Changing a filter rewrites the query of the address bar.
 
+**Links**: a row's artifact links back to where its chapter page shows the claim (the table,
+figure or "Equations"/"Sections"/"Other claims" table: :func:`chapter_places`, from the ids the
+chapter views give them); its status badges and basis word link to their glossary entries on
+the index (:func:`reports.anchors.glossary_href`, the function the chapter pages' badges use).
+The difference pills have the classes of the chapter pages (``diff band-<band>``), whose
+colours are defined once, in ``style.css`` (which the page loads through ``base.html``).
+
 **Settings** of the claims (what a study assumed where the thesis is silent) are shown once per
 study, in a section below the table (each distinct name/value/reason once, with the number of
 claims and the artifacts it applies to); a row lists only the names, linking there.
@@ -37,7 +44,7 @@ from typing import Any
 import jinja2
 
 from reports import render
-from reports.anchors import check_unique
+from reports.anchors import check_unique, glossary_href
 from reports.claims import BASES, EXACT_ABS_AT_ZERO, EXACT_REL
 from reports.difference import BANDS, difference, relative_tolerance
 from reports.ledger import STATUSES, VERDICTS, verdict
@@ -84,6 +91,8 @@ FIELDS = (
     "q",    # quantity or ""
     "sd",   # study key or ""
     "set*",  # setting names, ", "-separated
+    "w*",   # where its chapter page shows it: "ch2.html#table-2.1", or ""
+    "wl*",  # what is there: "Table 2.1", "Figure 2.4", "Equations table", or ""
 )
 _STRING_FIELDS = tuple(f for f in FIELDS if f.endswith("*"))
 _INF_KEY = 1e300
@@ -127,13 +136,44 @@ def settings_key(name: str, setting: dict) -> tuple[str, str, str]:
     return name, value, setting.get("reason", "")
 
 
-def ledger_rows(claims: list[dict], claim_chapters: dict[str, str]) -> list[dict]:
+def chapter_places(chapters: list[dict]) -> dict[str, dict]:
+    """Where each claim is shown on its chapter page: ``{claim id: {"href", "label"}}``, e.g.
+    ``{"href": "ch2.html#table-2.1", "label": "Table 2.1"}``, from the chapter views of
+    :func:`reports.pages.chapter_view` (the ids they give the tables, figures and the
+    "Equations"/"Sections"/"Other claims" tables).  A claim shown twice (a table and a figure's
+    key values) gets the first place in page order."""
+    places: dict[str, dict] = {}
+
+    def put(page: str, ids, anchor: str, label: str) -> None:
+        for cid in ids:
+            places.setdefault(cid, {"href": f"{page}#{anchor}", "label": label})
+
+    for ch in chapters:
+        page = f"{ch['name']}.html"
+        for run in ch.get("studies", []):
+            for t in run["tables"]:
+                put(page, t["claim_ids"], t["anchor"], t["id"])
+            for f in run["figures"]:
+                put(page, [c["id"] for c in f["claims"]], f["anchor"], f["id"])
+            for t in run["extra_tables"]:
+                put(page, t["claim_ids"], t["anchor"], f"{t['title']} table")
+        for t in ch.get("unplaced", []):
+            put(page, t["claim_ids"], t["anchor"], f"{t['title']} table (no study)")
+    return places
+
+
+def ledger_rows(claims: list[dict], claim_chapters: dict[str, str],
+                places: dict[str, dict] | None = None) -> list[dict]:
     """One view row per ledger entry (ledger order), with its anchor, verdict, difference and
-    tolerance texts; the anchors are checked to be distinct (:func:`reports.anchors.check_unique`).
+    tolerance texts and the place of its chapter page that shows it (``places``:
+    :func:`chapter_places`); the anchors are checked to be distinct
+    (:func:`reports.anchors.check_unique`).
     """
     anchors = check_unique(c["id"] for c in claims)
+    places = places or {}
     rows = []
     for c in claims:
+        where = places.get(c["id"], {})
         v = verdict(c)
         scale = c.get("scale", 1.0)
         reg = in_printed_units(c["regenerated"], scale)
@@ -141,9 +181,11 @@ def ledger_rows(claims: list[dict], claim_chapters: dict[str, str]) -> list[dict
         diff = difference(c)
         rows.append({
             "a": anchors[c["id"]], "id": c["id"], "ch": claim_chapters.get(c["id"], ""),
-            "art": c["artifact"], "p": show_printed(c["printed"]), "sc": _scale_text(scale),
-            "pv": _number(c["printed"]), "r": show(reg), "rf": exact(c["regenerated"]),
-            "rv": _number(reg), "c": "" if c["corrected"] is None else show(cor),
+            "art": c["artifact"], "p": render.show_text(c["printed"], show_printed(c["printed"])),
+            "sc": _scale_text(scale), "pv": _number(c["printed"]),
+            "r": render.show_text(reg, show(reg)), "rf": exact(c["regenerated"]),
+            "rv": _number(reg),
+            "c": "" if c["corrected"] is None else render.show_text(cor, show(cor)),
             "tol": tolerance_text(c), "d": diff["text"], "b": diff["band"],
             "dk": _sort_key(diff["rel"]), "st": c["status"], "v": v,
             "ba": c.get("basis", "computed"), "bn": c.get("basis_note", ""),
@@ -151,6 +193,7 @@ def ledger_rows(claims: list[dict], claim_chapters: dict[str, str]) -> list[dict
             "dg": c.get("diagnosis", ""), "n": c.get("note", ""),
             "tr": c.get("tolerance_reason", ""), "q": c.get("quantity") or "",
             "sd": c.get("study") or "", "set": ", ".join(sorted(c.get("settings") or {})),
+            "w": where.get("href", ""), "wl": where.get("label", ""),
         })
     return rows
 
@@ -183,9 +226,10 @@ def settings_anchor(study: str) -> str:
 
 def data_js(rows: list[dict]) -> str:
     """The text of ``ledger-data.js``: ``window.PIDKIT_LEDGER = {"fields", "strings", "rows",
-    "strings_fields", "settings_anchors", "chapters", "verdict_classes"}`` with the long texts of
-    :data:`FIELDS` marked ``*`` stored once in ``strings`` (``strings_fields`` names them), each
-    study's settings anchor, each chapter's label and each verdict's CSS class."""
+    "strings_fields", "settings_anchors", "chapters", "verdict_classes", "glossary"}`` with the
+    long texts of :data:`FIELDS` marked ``*`` stored once in ``strings`` (``strings_fields``
+    names them), each study's settings anchor, each chapter's label, each verdict's CSS class
+    and the glossary links of the statuses and bases (:func:`reports.anchors.glossary_href`)."""
     strings: list[str] = []
     index: dict[str, int] = {}
 
@@ -204,7 +248,9 @@ def data_js(rows: list[dict]) -> str:
            "strings_fields": [f[:-1] for f in _STRING_FIELDS],
            "settings_anchors": {s: settings_anchor(s) for s in studies},
            "chapters": {r["ch"]: _chapter_label(r["ch"]) for r in rows if r["ch"]},
-           "verdict_classes": {r["v"]: verdict_class(r["v"]) for r in rows}}
+           "verdict_classes": {r["v"]: verdict_class(r["v"]) for r in rows},
+           "glossary": {"status": {s: glossary_href("status", s) for s in STATUSES},
+                        "basis": {b: glossary_href("basis", b) for b in BASES}}}
     body = json.dumps(doc, ensure_ascii=False, allow_nan=False, sort_keys=True,
                       separators=(",", ":"))
     # one row a line: a diff of two reports stays readable
@@ -246,7 +292,7 @@ def vendor_dir() -> str:
 def write_ledger(dest: Path, env: jinja2.Environment, *, doc: dict,
                  claim_chapters: dict[str, str], common: dict) -> None:
     """Write ``ledger.html`` and ``ledger-data.js`` into the report folder ``dest``."""
-    rows = ledger_rows(doc["claims"], claim_chapters)
+    rows = ledger_rows(doc["claims"], claim_chapters, chapter_places(common["chapters"]))
     render.write_text(Path(dest) / DATA_FILE, data_js(rows))
     page = env.get_template("ledger.html").render(
         page_title="Ledger", n_claims=len(rows), filters=filters(rows, STATUSES, VERDICTS, BASES),

@@ -283,8 +283,8 @@ def glossary() -> dict:
 def write_pages(dest: Path, *, doc: dict, runs, entries: list[Entry], summary: dict,
                 chapters: list[str], claim_chapters: dict[str, str], tables: dict,
                 figures: dict) -> None:
-    """index.html, one page per chapter, ledger.html, errata.html, provenance.html, style.css
-    and the static files."""
+    """index.html, one page per chapter, ledger.html, errata.html, derivations.html,
+    provenance.html, style.css and the static files."""
     from reports import errata as errata_mod  # noqa: PLC0415
     from reports import ledger_page  # noqa: PLC0415 (it imports this module)
 
@@ -323,6 +323,11 @@ def write_pages(dest: Path, *, doc: dict, runs, entries: list[Entry], summary: d
     er = errata_mod.errata_view(doc["claims"], claim_chapters)
     render.write_text(dest / "errata.html", env.get_template("errata.html").render(
         page_title="Errata", errata=er, **(common | {"toc": er["toc"]})))
+    from reports.derivations_page import derivations_view  # noqa: PLC0415 (imports SymPy)
+
+    dv = derivations_view({r.key: r.error for r in runs})
+    render.write_text(dest / "derivations.html", env.get_template("derivations.html").render(
+        page_title="Derivations and their checks", d=dv, **(common | {"toc": dv["toc"]})))
     sources = {r.key: study_source(r) for r in runs}
     studies = [(key, {**s, "settings": list(_settings_view(s.get("settings") or {}).items()),
                       "anchor": study_anchor(key),

@@ -7,8 +7,11 @@ registered study or a claims file):
    :func:`reports.study.study`; a module that fails to import counts as a crashed study of the
    chapter its name starts with);
 2. run each study of those chapters, or take its result from ``build/cache/`` (key:
-   :func:`reports.cache.study_key`); ``jobs > 1`` runs them in a process pool, the results are
-   ordered as registered, never by completion;
+   :func:`reports.cache.study_key`); ``jobs > 1`` runs them in a process pool, the slowest
+   first (their times in the previous ``timings.json``), and renders every figure missing from
+   the figure cache in the same pool as soon as its study's result is in
+   (:class:`FigureSet`); the results are ordered as registered, never by completion, and the
+   report is byte-identical to a ``jobs 1`` build;
 3. JSON round-trip every result (so a cached and an uncached build are byte-identical), check it
    (a value for a claim that no claims file has, a table cell naming an unknown claim, or two
    studies regenerating the same claim/table/figure, is an error), and assess every claim
@@ -380,8 +383,16 @@ def _picklable(func) -> bool:
 
 
 def run_studies(specs: list[StudySpec], cache: Cache, *, jobs: int = 1, sources: str,
-                versions: dict, progress: bool = False) -> list[StudyRun]:
+                versions: dict, progress: bool = False, figure_set: FigureSet | None = None,
+                expected: dict[str, float] | None = None) -> list[StudyRun]:
     """Every study's result (from the cache when a verified entry exists), in ``specs`` order.
+
+    ``jobs > 1``: the studies to compute run in a pool of ``jobs`` worker processes, the most
+    expensive first (``expected``: study key -> seconds of an earlier run; studies without a
+    time go first, in registered order), so the long ones do not start last and leave a core
+    idle at the end; with ``figure_set``, the figures of every result missing from the figure
+    cache render in the same pool as soon as the result is in (:meth:`FigureSet.submit`).
+    The results are ordered as ``specs`` whatever the completion order.
 
     ``progress``: a tqdm bar on stderr when it is a terminal, else one plain line per computed
     study (:class:`Progress`); each run's ``seconds`` is the time it took here (the load for a
@@ -400,21 +411,31 @@ def run_studies(specs: list[StudySpec], cache: Cache, *, jobs: int = 1, sources:
         else:
             todo.append((run, spec))
     pool, futures, local = None, {}, todo
-    if jobs > 1 and len(todo) > 1:
+    drawn = [] if figure_set is None or jobs == 1 else [
+        f for run in runs if run.cached for f in figure_set.missing(run.output)]
+    if jobs > 1 and (len(todo) + len(drawn) > 1 or (todo and figure_set is not None)):
         # submit before the progress bar exists: the workers fork without its monitor thread
-        pool = cf.ProcessPoolExecutor(max_workers=min(jobs, len(todo)), initializer=_init_worker,
+        # (with the fork start method all workers start on the first submit; matplotlib is
+        # imported already, by the FigureSet, so they inherit it)
+        # (the figures of the results to compute are not known yet: then all ``jobs``)
+        workers = jobs if todo and figure_set is not None else min(jobs, len(todo) + len(drawn))
+        pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_init_worker,
                                       initargs=(str(codegen.gen_dir()),))
         local = [(run, spec) for run, spec in todo if not _picklable(spec.func)]
         in_process = {id(run) for run, _ in local}
-        for run, spec in todo:
+        for run, spec in _costliest_first(todo, expected or {}):
             if id(run) not in in_process:
                 futures[pool.submit(execute, spec.func, spec.settings)] = run
-    bar = Progress(len(runs), len(runs) - len(todo), progress and bool(todo))
+        if figure_set is not None:
+            figure_set.submit(pool, drawn)
+    bar = Progress(len(runs), len(runs) - len(todo), progress and bool(todo or pool))
     try:
         for run, spec in local:
             bar.start(run.key)
             _finish(run, execute(spec.func, spec.settings), cache)
             bar.done(run)
+            if pool is not None and figure_set is not None:
+                figure_set.submit(pool, figure_set.missing(run.output))
         for fut in cf.as_completed(futures):
             run = futures[fut]
             try:
@@ -423,11 +444,37 @@ def run_studies(specs: list[StudySpec], cache: Cache, *, jobs: int = 1, sources:
                 result = (None, _describe(exc), "", 0.0)
             _finish(run, result, cache)
             bar.done(run)
+            if figure_set is not None:
+                figure_set.submit(pool, figure_set.missing(run.output))
+        if pool is not None and figure_set is not None:
+            figure_set.collect(bar)
     finally:
         bar.close()
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
     return runs
+
+
+def _costliest_first(todo: list, expected: dict[str, float]) -> list:
+    """``todo`` ((run, spec) pairs) with the studies of unknown cost first (registered order),
+    then the others by decreasing ``expected`` seconds (longest processing time first)."""
+    def cost(item):
+        t = expected.get(item[0].key)
+        return (0, 0.0) if not isinstance(t, (int, float)) else (1, -float(t))
+    return sorted(todo, key=cost)
+
+
+def expected_seconds(build: Path, fallback: Path | None = None) -> dict[str, float]:
+    """Study key -> seconds its computation took in the build that wrote ``build``'s
+    ``timings.json``, else (a new build folder) ``fallback``'s -- the default build folder's:
+    only the order the studies start in depends on it, never a result."""
+    for folder in (build, fallback):
+        rows = provenance.read_timings(folder).get("studies") if folder is not None else None
+        if isinstance(rows, dict) and rows:
+            return {k: v["computed_seconds"] for k, v in rows.items()
+                    if isinstance(v, dict)
+                    and isinstance(v.get("computed_seconds"), (int, float))}
+    return {}
 
 
 class Progress:
@@ -457,6 +504,15 @@ class Progress:
             self.bar.update()
         elif self.enabled:
             sys.stderr.write(f"pidkit build: [{self.count}/{self.total}] {what}\n")
+            sys.stderr.flush()
+
+    def figures(self, done: int, total: int, seconds: float) -> None:
+        """``done`` of the ``total`` figures rendered in the pool (one plain line at the end)."""
+        what = f"figures {done}/{total} {seconds:.1f} s"
+        if self.bar is not None:
+            self.bar.set_postfix_str(what)
+        elif self.enabled and done == total:
+            sys.stderr.write(f"pidkit build: {what}\n")
             sys.stderr.flush()
 
     def close(self) -> None:
@@ -690,26 +746,115 @@ class _Lock:
 # build
 
 
-def _figure_svg(cache: Cache, versions: dict):
-    figures_src = sha256_text(Path(figures.__file__).read_text(encoding="utf-8"))
+class FigureSet:
+    """The SVG text of the build's figures, cached by content hash (key: the annotated figure
+    dict, the text of ``reports/figures.py`` and the matplotlib version), called as
+    ``svg(figure)`` by :func:`reports.render.write_figures`.
 
-    def svg(fig: dict) -> str:
+    With a process pool (``jobs > 1``), :meth:`submit` sends every figure of a study result
+    that is not in the cache to the pool as soon as that result is in, so figures render on
+    every core, beside the studies still running; :meth:`collect` waits for them.  A call then
+    takes the worker's text.  Whatever no worker rendered (``jobs 1``; a worker that raised or
+    died) is rendered here, on the call, as in a serial build -- so a malformed figure raises
+    the same :class:`~reports.figures.FigureError` either way, and the bytes do not depend on
+    where a figure was rendered (:func:`reports.figures.render_svg` is deterministic).
+    """
+
+    def __init__(self, cache: Cache, versions: dict):
+        self.cache = cache
+        self.renderer = sha256_text(Path(figures.__file__).read_text(encoding="utf-8"))
+        self.matplotlib = versions.get("matplotlib")
+        self.ready: dict[str, str] = {}
+        self.pending: dict[cf.Future, str] = {}
+        self._keys: dict[int, tuple[dict, str]] = {}
+
+    def key(self, fig: dict) -> str:
+        known = self._keys.get(id(fig))
+        if known is not None and known[0] is fig:
+            return known[1]
         key = sha256_text(canonical_json({"format": FORMAT, "figure": fig,
-                                          "renderer": figures_src,
-                                          "matplotlib": versions.get("matplotlib")}))
-        text = cache.load(key, check=svg_problem)
+                                          "renderer": self.renderer,
+                                          "matplotlib": self.matplotlib}))
+        self._keys[id(fig)] = (fig, key)  # the dict is kept, so its id is not reused
+        return key
+
+    def _cached(self, key: str) -> str | None:
+        text = self.ready.get(key)
         if text is None:
-            text = figures.render_svg(fig)
-            cache.store(key, text)
+            text = self.cache.load(key, check=svg_problem)
+            if text is not None:
+                self.ready[key] = text
         return text
 
-    return svg
+    def missing(self, output: dict | None) -> list[tuple[str, dict]]:
+        """Annotate ``output``'s figures (:func:`reports.figures.annotate`, as the report
+        does); ``(key, figure)`` of those neither in the cache nor sent to the pool."""
+        if not output:
+            return []
+        figures.annotate(output)
+        queued = set(self.pending.values())
+        out = []
+        for fig in output.get("figures", []):
+            key = self.key(fig)
+            if key not in queued and self._cached(key) is None:
+                out.append((key, fig))
+                queued.add(key)
+        return out
+
+    def submit(self, pool, todo: list[tuple[str, dict]]) -> None:
+        """Send figures (:meth:`missing`) to the pool (none once it is broken: a worker
+        died; they are then rendered here)."""
+        for key, fig in todo:
+            if key not in self.ready and key not in self.pending.values():
+                try:
+                    self.pending[pool.submit(figures.render_svg, fig)] = key
+                except (cf.BrokenExecutor, RuntimeError):
+                    return
+
+    def collect(self, bar: Progress | None = None) -> None:
+        """Wait for the figures sent to the pool; keep (and cache) what the workers rendered."""
+        t0, total = time.perf_counter(), len(self.pending)
+        for i, fut in enumerate(cf.as_completed(self.pending), 1):
+            key = self.pending[fut]
+            try:
+                text = fut.result()
+            except Exception:  # rendered, and its error raised, by __call__ in this process
+                continue
+            if svg_problem(text) is None:
+                self.ready[key] = text
+                self.cache.store(key, text)
+            if bar is not None:
+                bar.figures(i, total, time.perf_counter() - t0)
+        self.pending.clear()
+
+    def __call__(self, fig: dict) -> str:
+        key = self.key(fig)
+        text = self._cached(key)
+        if text is None:
+            text = figures.render_svg(fig)
+            self.cache.store(key, text)
+            self.ready[key] = text
+        return text
+
+
+def _figure_svg(cache: Cache, versions: dict) -> FigureSet:
+    """``svg(figure) -> text``, cached (:class:`FigureSet`; also used by the plant report)."""
+    return FigureSet(cache, versions)
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (``os.sched_getaffinity`` where the system has it,
+    else ``os.cpu_count()``): what ``--jobs`` defaults to."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
 
 
 def build(
     *,
     chapters: list[str] | None = None,
-    jobs: int = 1,
+    jobs: int | None = 1,
     use_cache: bool = True,
     out: str | Path | None = None,
     registry: dict[str, list[StudySpec]] | None = None,
@@ -727,9 +872,12 @@ def build(
     Raises :class:`~derive.errors.InputError` (bad chapter, invalid claims, inconsistent study
     results) before touching the previous report.  A build whose inputs have not changed since
     the report was written leaves it as it is (module docstring; ``use_cache=False`` always
-    rebuilds).
+    rebuilds).  ``jobs``: worker processes for the studies and figures (``None``: the usable
+    cores, :func:`usable_cores`, as ``pidkit build`` does; ``1``: none, all in this process).
     """
     t0 = time.perf_counter()
+    if jobs is None:
+        jobs = usable_cores()
     if jobs < 1:
         raise InputError(f"jobs must be >= 1, not {jobs}")
     root = Path(root) if root is not None else repo_root()
@@ -839,8 +987,10 @@ def _build_into(tmp: Path, build: Path, *, specs, chosen, partial, claims, failu
                 static) -> BuildResult:
     """Run the studies and write the whole report into ``tmp`` (files unchanged since the
     previous report are hard links to its files: :func:`keep_unchanged`)."""
+    svg = _figure_svg(fig_cache, versions)
     runs = run_studies(specs, cache, jobs=jobs, sources=sources, versions=versions,
-                       progress=progress)
+                       progress=progress, figure_set=svg,
+                       expected=expected_seconds(build, build_dir(None)))
     for module, ch, error, tb in failures:
         if ch is None or ch in chosen:
             name = module.rsplit(".", 1)[-1]
@@ -863,7 +1013,7 @@ def _build_into(tmp: Path, build: Path, *, specs, chosen, partial, claims, failu
     summary = ledger.summary(doc)
     render.write_report(tmp, doc=doc, runs=runs, entries=entries, summary=summary,
                         chapters=chosen, claim_chapters={c.id: c.chapter for c in claims},
-                        svg=_figure_svg(fig_cache, versions))
+                        svg=svg)
     n_figures = sum(len((r.output or {}).get("figures", [])) for r in runs)
     files = keep_unchanged(tmp, build / REPORT)
     inputs = report_inputs(static, runs, [_entry_hash(r, cache) for r in runs])

@@ -60,7 +60,6 @@ import math
 import shutil
 import sys
 import time
-import types
 from pathlib import Path
 
 import numpy as np
@@ -214,9 +213,9 @@ def designs(pf, a: dict) -> tuple[list[dict], list[str]]:
 def _grid(pf, T_r) -> np.ndarray:
     """The analysis's step-response grid for the loop ``T_r`` (numeric.plant_analysis: the
     horizon from the response's modes or ``[analysis] horizon``)."""
-    from numeric.plant_analysis import _grid as analysis_grid
+    from numeric.plant_analysis import response_grid
 
-    return analysis_grid(types.SimpleNamespace(pf=pf), T_r)[0]
+    return response_grid(pf, T_r)[0]
 
 
 def step_responses(pf, ds: list[dict]) -> dict:

@@ -14,7 +14,10 @@ HTML, CSV and LaTeX give the regenerated values in the units *as printed* (``reg
 scale``) so they can be read against the printed column; ``ledger.json`` keeps the value as
 computed together with the scale.  CSV numbers are written at ``repr`` precision; HTML and LaTeX
 show 6 significant digits.  A formula cell (:func:`reports.content.math`) is LaTeX rendered by the
-vendored KaTeX on the page, its full plain text in CSV and its LaTeX in the ``.tex`` file.
+vendored KaTeX on the page (its readable plain text without JavaScript and in print), its SymPy
+str form in CSV (complete, machine-readable) and its LaTeX in the ``.tex`` file.  A claim value
+that is an expression in SymPy's str form (``Kd1*w**2``) is shown in the formulas' spelling
+(:func:`show_text`); CSV and ``ledger.json`` keep it as it is.
 
 The pages themselves (index, chapters, errata, provenance) are :mod:`reports.pages`; the ledger
 page :mod:`reports.ledger_page`.  All HTML comes from the templates with autoescape: study output
@@ -38,7 +41,7 @@ from typing import Any
 import jinja2
 
 from reports import content
-from reports.anchors import claim_anchor
+from reports.anchors import claim_anchor, glossary_anchor, glossary_href
 from reports.catalogue import Entry
 from reports.difference import difference
 from reports.ledger import REPRODUCED, STATUSES, VERDICTS, dumps, verdict
@@ -176,6 +179,19 @@ def show_printed(x: Any) -> str:
     return show(x, 12) if isinstance(x, float) else show(x)
 
 
+def show_text(x: Any, shown: str) -> str:
+    """What a claim cell shows for a value ``x`` (``shown``: its :func:`show` text): a value that
+    is an expression in SymPy's str form (``"Kd1*w**2"``, the transcription of a printed
+    formula) in the readable spelling of the report's formulas (``Kd1·w^2``,
+    :func:`derive.plaintext.readable_expression`: tokenized by :mod:`derive.parse`, never
+    evaluated); any other value as ``shown``.  CSV and ``ledger.json`` keep the value."""
+    if isinstance(x, str):
+        from derive.plaintext import readable_expression  # noqa: PLC0415 (SymPy: on first use)
+
+        return readable_expression(shown)
+    return shown
+
+
 def exact(x: Any) -> str:
     """A value at full precision (CSV): ``repr`` of floats, JSON for lists."""
     if x is None:
@@ -226,8 +242,10 @@ def claim_view(c: dict) -> dict:
     title = c["id"] + (f" (values {_scale_text(scale)})" if scale != 1.0 else "")
     return {"kind": "claim", "id": c["id"], "anchor": claim_anchor(c["id"]),
             "status": c["status"], "verdict": v, "verdict_class": verdict_class(v),
-            "artifact": c["artifact"], "printed": show_printed(c["printed"]),
-            "regenerated": show(reg), "corrected": None if c["corrected"] is None else show(cor),
+            "artifact": c["artifact"],
+            "printed": show_text(c["printed"], show_printed(c["printed"])),
+            "regenerated": show_text(reg, show(reg)),
+            "corrected": None if c["corrected"] is None else show_text(cor, show(cor)),
             "band": diff["band"], "difference": diff["text"], "tolerance": tolerance_text(c),
             "title": title, "note_text": footnote_text(c), "fn": None,
             "raw": (c["printed"], reg, cor)}
@@ -236,7 +254,7 @@ def claim_view(c: dict) -> dict:
 def _math_view(cell: dict) -> dict:
     m = content.part(cell)
     return {"kind": "math", "tex": m["math"], "text": m["text"], "raw": m["text"],
-            "long": len(m["math"]) > LONG_FORMULA}
+            "str": content.machine_text(m), "long": len(m["math"]) > LONG_FORMULA}
 
 
 def _cell(cell: Any, claims: dict[str, dict]) -> dict:
@@ -336,7 +354,7 @@ def _flat(view: dict, fmt: Callable[[Any], str], printed_fmt: Callable[[Any], st
 
 
 def table_csv(view: dict) -> str:
-    header, rows = _flat(view, exact, exact, lambda m: m["text"])
+    header, rows = _flat(view, exact, exact, lambda m: m["str"])
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
@@ -398,13 +416,17 @@ def table_tex(view: dict) -> str:
 
 
 def environment() -> jinja2.Environment:
-    return jinja2.Environment(
+    """The templates' environment (autoescape); globals: ``glossary_anchor``/``glossary_href``
+    (:mod:`reports.anchors`), which imported macros see too."""
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES)),
         autoescape=jinja2.select_autoescape(["html"], default_for_string=True),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         trim_blocks=False,
     )
+    env.globals.update(glossary_anchor=glossary_anchor, glossary_href=glossary_href)
+    return env
 
 
 def _settings_view(settings: dict) -> dict:

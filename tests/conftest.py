@@ -158,7 +158,40 @@ SLOW = (
 
 #: a module with a fixture of this name drives Chromium: all its tests go to the one group
 #: ``browser`` (one worker, one Chromium at a time)
-BROWSER_FIXTURES = {"browser"}
+BROWSER_FIXTURES = {"browser", "chromium_path"}
+
+#: Debian's Chromium (Playwright cannot download its own browsers here; .ci/run installs it)
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def _fixture(*args, **kwargs):
+    import pytest
+
+    return pytest.fixture(*args, **kwargs)
+
+
+@_fixture(scope="module")
+def chromium_path() -> str:
+    """The Chromium executable; the test is skipped without one, except under CI (``$CI``),
+    where a missing Chromium is an error (.ci/run must install it)."""
+    import pytest
+
+    if CHROMIUM is None:
+        if os.environ.get("CI"):  # pragma: no cover - CI must have it
+            raise RuntimeError("chromium is missing under CI: .ci/run must install it")
+        pytest.skip("chromium is not installed (apt-get install chromium; .ci/run does it)")
+    return CHROMIUM
+
+
+@_fixture(scope="module")
+def browser(chromium_path):
+    """One headless Chromium per test module, driven by Playwright for Python."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=chromium_path, args=["--no-sandbox"])
+        yield b
+        b.close()
 
 
 def _own_module_fixture(item, module: str) -> bool:

@@ -371,6 +371,33 @@ def test_expm_taylor_matches_scipy():
         assert np.max(np.abs(got[i] - ref)) < 1e-11 * np.max(np.abs(ref)), i
 
 
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 24))
+def test_expm_taylor_sub_batch_with_the_batch_plan_is_bitwise_the_batch(seed, b):
+    """numeric.adaptive recomputes the per-sample exponentials only for the cases whose weights
+    (or expm_taylor's degree / scaling power) changed, as a sub-batch with the plan of the
+    whole batch (numeric.simulate.expm_taylor_plan): each member then equals its exponential
+    in the whole batch bit for bit, in every regime (norms 1e-3 to 1e12, NaN members: degree
+    12, 16, one power for all, each its own power).  Without the plan a sub-batch can differ
+    (its own degree or powers), which is why the plan is passed."""
+    from numeric.simulate import expm_taylor, expm_taylor_plan
+
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((b, 6, 6)) * 10.0 ** rng.uniform(-3, rng.choice([0, 1, 12]),
+                                                            (b, 1, 1))
+    if rng.random() < 0.2:
+        A[rng.integers(b), 1, 2] = np.nan
+    with np.errstate(all="ignore"):  # exp of a norm-1e12 matrix overflows (both ways alike)
+        full = expm_taylor(A)
+        deg, pw = expm_taylor_plan(A)
+        ix = np.flatnonzero(rng.random(b) < 0.5)
+        ix = ix if ix.size else np.array([b - 1])
+        sub = expm_taylor(A[ix], (deg, None if pw is None else pw[ix]))
+    np.testing.assert_array_equal(sub, full[ix])
+    if pw is not None:
+        assert pw.max() - pw.min() > 4 or np.all(pw == pw.max())
+
+
 def test_delay_line_with_moving_weights():
     """alpha > 0 with an input delay of d samples, an input gain and a held noise input: the
     plant input is ``p = g i(t - d dt) + d_i`` with i linear over each step between the right

@@ -14,8 +14,8 @@ import sympy
 from numeric import cips
 from numeric.sbl import boundary
 from reports import content
+from reports.cips_loops import pids
 from reports.studies import ch5_adaptive as m
-from reports.studies.ch5_robust import pids
 
 ARTIFACTS_552 = {"Table 5.12", "Table 5.13", "Table 5.14", "Table 5.15",
                  *(f"Figure 5.{k}" for k in range(24, 32)),

@@ -18,6 +18,7 @@ from scipy.integrate import solve_ivp
 
 from numeric import cips
 from numeric.indices import performance_indices
+from reports import cips_loops
 from reports.claims import load_file
 from reports.ledger import assess
 from reports.studies import ch5_robust as cr
@@ -124,7 +125,7 @@ def test_true_polynomial_roots_are_closed_loop_poles():
     params = {"M": 2.1, "m": 0.2, "L": 0.45, "J": 0.11}
     roots = np.roots(cr.true_polynomial(params, SBL))
     P = cips.table_5_1().replace(Mc=2.1, m=0.2, l=0.45, J=0.11)
-    C1, C2 = cr.pids(SBL, None)
+    C1, C2 = cips_loops.pids(SBL, None)
     poles = cips.closed_loop_poles(C1, C2, P, model="thesis", set="approximated")[0]
     for z in roots:
         assert np.min(np.abs(poles - z)) < 1e-6 * max(1.0, abs(z))
@@ -197,7 +198,7 @@ def test_linear_simulation_against_solve_ivp():
     sol = solve_ivp(f, (0, 10), [0, 0, 0.1, 0, 0, 0, 0, 0.1], t_eval=t, rtol=1e-10, atol=1e-12,
                     method="DOP853")
     ref = performance_indices(t, -sol.y[0])["ISE"], performance_indices(t, -sol.y[2])["ITAE"]
-    run = cr.simulate([{"gains": SBL, "case": "nominal", "N": N}], t, model="linearised",
+    run = cips_loops.simulate([{"gains": SBL, "case": "nominal", "N": N}], t, model="linearised",
                       set="exact", damping=False, theta0=0.1)[0]
     got = cr.indices_of(t, run["x"], run["theta"])
     assert got["x"]["ISE"] == pytest.approx(ref[0], rel=1e-6)

@@ -8,7 +8,7 @@ the time slider, two runs overlaid, the System view with its rendered maths, CSV
 saved session loaded again, bad values (M = -1, a non-numeric Q) answered by a message in the
 box and under the field, and that the page never asks any host but 127.0.0.1.
 
-Chromium missing: the module fails under CI (``.ci/run`` installs it) and is skipped locally
+Chromium missing: the tests fail under CI (``.ci/run`` installs it) and are skipped locally
 with the reason.  ``PIDKIT_GUI_SCREENSHOT=path.png`` also saves a screenshot of the main view
 (how ``docs/gui-main.png`` was made).
 """
@@ -19,7 +19,6 @@ import csv
 import json
 import os
 import re
-import shutil
 import signal
 import socket
 import subprocess
@@ -29,15 +28,7 @@ import time
 from pathlib import Path
 
 import pytest
-
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-if CHROMIUM is None and not os.environ.get("CI"):
-    pytest.skip("chromium is not installed (apt-get install chromium; .ci/run does it)",
-                allow_module_level=True)
-if CHROMIUM is None:  # pragma: no cover - CI must have it
-    raise RuntimeError("chromium is missing under CI: .ci/run must install it")
-
-from playwright.sync_api import expect, sync_playwright  # noqa: E402
+from playwright.sync_api import expect
 
 #: one worker runs them all under ``pytest -n`` (``--dist loadgroup``): one GUI server, one
 #: Chromium, instead of one per worker on two cores; ``make test-fast`` leaves them out.
@@ -100,14 +91,6 @@ def server():
     except subprocess.TimeoutExpired:  # pragma: no cover
         proc.kill()
         proc.wait()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        yield b
-        b.close()
 
 
 @pytest.fixture

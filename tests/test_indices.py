@@ -154,3 +154,19 @@ def test_property_index_laws(c, w, a):
 def test_bad_input(call):
     with pytest.raises(InputError):
         call()
+
+
+def test_fixed_sum_share_hand_cases():
+    from numeric.indices import baseline_share, fixed_sum_share
+
+    assert fixed_sum_share(10.0, 8.0, 6.0) == 0.5  # the sum gives half of the improvement
+    assert fixed_sum_share(10.0, 8.0, 10.0) is None  # adaptive not better than the best
+    assert fixed_sum_share(10.0, 8.0, float("nan")) is None
+    assert fixed_sum_share(10.0, 8.0, float("inf")) is None
+    assert fixed_sum_share(10.0, None, 6.0) is None
+    assert fixed_sum_share(10.0, 12.0, 6.0) == -0.5  # the sum is worse than the best candidate
+    idx = {"a": {"ISE": 10.0}, "b": {"ISE": 11.0}, "c": None, "sum": {"ISE": 8.0},
+           "proposed": {"ISE": 6.0}}
+    assert baseline_share(idx, ["a", "b", "c"]) == {"best": 10.0, "sum": 8.0, "adaptive": 6.0,
+                                                   "share": 0.5}
+    assert baseline_share({**idx, "proposed": None}, ["a"])["share"] is None

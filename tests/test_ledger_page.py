@@ -15,8 +15,8 @@ import json
 import math
 import os
 import re
-import shutil
 from collections import Counter
+from html.parser import HTMLParser
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -26,7 +26,15 @@ from hypothesis import strategies as st
 
 from reports import claims as claims_mod
 from reports import ledger, ledger_page, pipeline, render
-from reports.anchors import PREFIX, check_unique, claim_anchor, id_hash, plain_anchor
+from reports.anchors import (
+    PREFIX,
+    check_unique,
+    claim_anchor,
+    glossary_anchor,
+    glossary_href,
+    id_hash,
+    plain_anchor,
+)
 from reports.claims import ClaimsError
 from reports.difference import (
     BANDS,
@@ -38,7 +46,6 @@ from reports.difference import (
     within_tolerance,
 )
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 ANCHOR = re.compile(r"claim-[a-z0-9._-]+")
 
 
@@ -350,20 +357,6 @@ def test_report_rows_match_the_ledger(report):
 # in the browser
 
 
-@pytest.fixture(scope="module")
-def browser():
-    if CHROMIUM is None:
-        if os.environ.get("CI"):  # pragma: no cover - CI must have it
-            raise RuntimeError("chromium is missing under CI: .ci/run must install it")
-        pytest.skip("chromium is not installed (apt-get install chromium; .ci/run does it)")
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        yield b
-        b.close()
-
-
 @pytest.fixture
 def open_ledger(browser, report):
     pages = []
@@ -502,3 +495,183 @@ def test_sort_by_difference_and_settings_links(open_ledger, report):
 def test_screenshot(open_ledger):  # pragma: no cover - a picture for people
     page = open_ledger("?band=lt10")
     page.screenshot(path=os.environ["PIDKIT_LEDGER_SCREENSHOT"])
+
+
+# ---------------------------------------------------------------------------------------------
+# links from the ledger: glossary entries, back to the chapter pages; one set of band colours
+
+
+def test_glossary_anchor_rule():
+    assert glossary_anchor("status", "reproduced") == "status-reproduced"
+    assert glossary_anchor("basis", "as-printed-formula") == "basis-as-printed-formula"
+    assert glossary_href("artifact", "not-regenerable") == "index.html#artifact-not-regenerable"
+    assert glossary_anchor("band", "x10") == "band-x10"
+    with pytest.raises(ValueError, match="unknown glossary kind"):
+        glossary_anchor("verdict", "reproduced")
+    with pytest.raises(ValueError, match="non-empty string"):
+        glossary_anchor("status", "")
+
+
+def test_chapter_places_take_the_first_place_in_page_order():
+    fig_claim = {"id": "F9.1/peak"}
+    chapters = [{"name": "chX", "studies": [
+        {"tables": [{"id": "Table 9.1", "anchor": "table-9.1", "claim_ids": ["T9.1/a", "T9.1/b"]}],
+         "figures": [{"id": "Figure 9.1", "anchor": "figure-9.1",
+                      "claims": [fig_claim, {"id": "T9.1/a"}]}],
+         "extra_tables": [{"title": "Equations", "anchor": "s-equations",
+                           "claim_ids": ["Eq9.1/x"]}]}],
+        "unplaced": [{"title": "Other claims", "anchor": "unplaced-other",
+                      "claim_ids": ["T9.9/lost"]}]}]
+    places = ledger_page.chapter_places(chapters)
+    assert places == {
+        "T9.1/a": {"href": "chX.html#table-9.1", "label": "Table 9.1"},
+        "T9.1/b": {"href": "chX.html#table-9.1", "label": "Table 9.1"},
+        "F9.1/peak": {"href": "chX.html#figure-9.1", "label": "Figure 9.1"},
+        "Eq9.1/x": {"href": "chX.html#s-equations", "label": "Equations table"},
+        "T9.9/lost": {"href": "chX.html#unplaced-other",
+                      "label": "Other claims table (no study)"},
+    }
+    doc = fake_doc()
+    rows = ledger_page.ledger_rows(doc["claims"], {}, {doc["claims"][0]["id"]: places["T9.1/a"]})
+    assert (rows[0]["w"], rows[0]["wl"]) == ("chX.html#table-9.1", "Table 9.1")
+    assert (rows[1]["w"], rows[1]["wl"]) == ("", "")  # a claim no chapter page shows
+
+
+def css_rules(text: str) -> list[tuple[list[str], str]]:
+    """(selectors, body) of every rule of a style sheet, @media blocks included."""
+    text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
+    text = re.sub(r"@media[^{]*\{((?:[^{}]*\{[^{}]*\})*)\s*\}", r"\1", text)
+    return [([s.strip() for s in sel.split(",")], body)
+            for sel, body in re.findall(r"([^{}]+)\{([^{}]*)\}", text)]
+
+
+def test_band_colours_are_defined_once_for_both_pages():
+    style = (render.TEMPLATES / "style.css").read_text(encoding="utf-8")
+    ledger_css = (ledger_page.STATIC / "ledger.css").read_text(encoding="utf-8")
+    ledger_js = (ledger_page.STATIC / "ledger.js").read_text(encoding="utf-8")
+    for b in BANDS:
+        cls = re.compile(rf"\.band-{re.escape(b)}(?![\w-])")
+        defs = [(name, sel) for name, text in (("style.css", style), ("ledger.css", ledger_css))
+                for sels, body in css_rules(text) for sel in sels
+                if cls.search(sel) and "background" in body]
+        # the colour of the pill once, in style.css; the claim cells' tints are td.claim.band-*
+        pills = [d for d in defs if not d[1].startswith("td.claim")]
+        assert pills == [("style.css", f".band-{b}")], (b, defs)
+    assert not re.search(r"\.band(?![\w-])", ledger_css)  # no second pill class
+    # the ledger draws its pills with style.css's classes, as the chapter pages do
+    assert '"diff band-" + d.b' in ledger_js and '"band band-' not in ledger_js
+    macros = (render.TEMPLATES / "_macros.html").read_text(encoding="utf-8")
+    assert 'class="diff band-{{ c.band }}"' in macros
+
+
+@pytest.mark.slow
+def test_ledger_and_chapter_pages_use_the_same_band_and_glossary_names(report):
+    ledger_html = (report / "ledger.html").read_text(encoding="utf-8")
+    chapter = (report / "ch2.html").read_text(encoding="utf-8")
+    index = (report / "index.html").read_text(encoding="utf-8")
+    assert '<link rel="stylesheet" href="style.css">' in ledger_html  # via base.html
+    for b in BANDS:
+        assert f'class="diff band-{b}"' in ledger_html and f'class="diff band-{b}"' in chapter
+    ids = set(re.findall(r'id="([^"]+)"', index))
+    data = read_data(report / ledger_page.DATA_FILE)
+    assert set(data["glossary"]) == {"status", "basis"}
+    assert data["glossary"]["status"] == {s: glossary_href("status", s) for s in ledger.STATUSES}
+    assert data["glossary"]["basis"] == {b: glossary_href("basis", b) for b in claims_mod.BASES}
+    for hrefs in data["glossary"].values():
+        for href in hrefs.values():
+            page, _, frag = href.partition("#")
+            assert page == "index.html" and frag in ids, href
+    # the chapter page's badges link to the same entries (one anchor function for both)
+    used = set(re.findall(r'href="index\.html#([^"]+)"', chapter))
+    assert used and used <= ids
+    assert {f"status-{s}" for s in Counter(r["st"] for r in unpack(data))} & used
+
+
+class _Subtrees(HTMLParser):
+    """For every element with an id: the hrefs of the links inside it (itself included)."""
+
+    VOID = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta",
+            "source", "track", "wbr"}
+
+    def __init__(self):
+        super().__init__()
+        self.stack: list[str | None] = []
+        self.hrefs: dict[str, list[str]] = {}
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        ident = a.get("id")
+        if ident is not None:
+            self.hrefs.setdefault(ident, [])
+        if tag == "a" and a.get("href"):
+            for open_id in [*self.stack, ident]:
+                if open_id is not None:
+                    self.hrefs[open_id].append(a["href"])
+        if tag not in self.VOID:
+            self.stack.append(ident)
+
+    def handle_endtag(self, tag):
+        if tag not in self.VOID and self.stack:
+            self.stack.pop()
+
+
+@pytest.mark.slow
+def test_every_ledger_row_links_back_to_where_its_chapter_page_shows_it(report):
+    rows = unpack(read_data(report / ledger_page.DATA_FILE))
+    pages: dict[str, _Subtrees] = {}
+    for r in rows:
+        assert r["w"], f"{r['id']}: no place on its chapter page"
+        page, _, anchor = r["w"].partition("#")
+        assert page == f"{r['ch']}.html"
+        if page not in pages:
+            pages[page] = _Subtrees()
+            pages[page].feed((report / page).read_text(encoding="utf-8"))
+        ids = pages[page].hrefs
+        assert anchor in ids, r["w"]
+        # the element there shows this very claim: its cell links to the claim's ledger row
+        assert f"ledger.html#{r['a']}" in ids[anchor], (r["id"], r["w"])
+        assert r["wl"]
+    kinds = Counter(r["wl"].split(" ")[0] for r in rows)
+    assert kinds["Table"] > 0 and kinds["Equations"] > 0, kinds
+
+
+@pytest.mark.slow
+def test_back_link_and_glossary_links_in_the_browser(open_ledger, report):
+    rows = unpack(read_data(report / ledger_page.DATA_FILE))
+    page = open_ledger()
+    first = page.locator("#ledger-table .tabulator-row").first
+    back = first.locator("a.back")
+    assert back.get_attribute("href") == rows[0]["w"]
+    assert first.locator("a.badge").first.get_attribute("href") == \
+        data_glossary(report)["status"][rows[0]["st"]]
+    assert first.locator("a.basis").get_attribute("href") == \
+        data_glossary(report)["basis"][rows[0]["ba"]]
+    # the pill colours are the chapter page's
+    colour = "e => getComputedStyle(e).backgroundColor"
+    ledger_colours = {b: page.locator(f"#band-legend .band-{b}").evaluate(colour) for b in BANDS}
+    back.click()
+    page.wait_for_load_state("load")
+    assert page.url.endswith(rows[0]["w"])
+    anchor = rows[0]["w"].partition("#")[2]
+    assert page.locator(f'[id="{anchor}"]').count() == 1
+    assert page.locator(f'[id="{anchor}"] a[href="ledger.html#{rows[0]["a"]}"]').count() >= 1
+    chapter_colours = {b: page.locator(f"#legend .band-{b}").first.evaluate(colour)
+                       for b in BANDS}
+    assert ledger_colours == chapter_colours
+    assert len(set(ledger_colours.values())) == len(BANDS)
+    assert page.errors == []
+
+
+def data_glossary(report) -> dict:
+    return read_data(report / ledger_page.DATA_FILE)["glossary"]
+
+
+def test_expression_values_read_as_on_the_chapter_pages():
+    """A printed/regenerated expression string shows in the readable spelling of the chapter
+    pages (``Kd1·w^2``), the exact value (``rf``) keeps SymPy's str form."""
+    c = {"id": "Eq5.137/x", "artifact": "(5.137)", "printed": "Kd1*w**2",
+         "regenerated": "Kd1*w**2 - Ki1", "corrected": None, "status": "differs-diagnosed",
+         "tolerance": {"abs": 0.0}, "scale": 1.0}
+    row = ledger_page.ledger_rows([c], {"Eq5.137/x": "ch5"})[0]
+    assert row["p"] == "Kd1·w^2" and row["r"] == "Kd1·w^2 - Ki1"
+    assert row["rf"] == "Kd1*w**2 - Ki1" and "**" not in row["p"] + row["r"]

@@ -191,7 +191,7 @@ def test_design_failure_is_stated():
 
 def _context():
     pf = load(REPO / "examples" / "dc_motor.toml")
-    gains, _design = pa._design(pf)
+    gains, _design = pa.design_gains(pf)
     return pa._Context(pf, gains)
 
 

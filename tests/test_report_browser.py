@@ -8,8 +8,9 @@ the anchors are those of the ledger's rows, drawn by Tabulator only when in view
 that exists (the report works offline); no request leaves ``file://``; the visible text
 (``document.body.innerText`` after KaTeX ran, code blocks left out) shows no raw LaTeX command
 and no Python-syntax power ``**``; every formula (``[data-tex]``) was rendered by KaTeX; its
-plain-text form (shown without JavaScript and in print, ``data-text``) has neither (an
-``xfail(strict=True)`` until the plain text stops being ``sympy.sstr``: issue 14).
+plain-text form (shown in print, ``data-text``) has neither, nor Python's ``*`` and
+``sqrt(``; and the page opened with JavaScript off (what a reader without it, or a text
+browser, sees: every formula as its plain text) shows no raw LaTeX and no ``**`` either.
 
 The ledger page: the search box filters the rows (every shown row holds the words; a word
 no claim has leaves none and says so), the status and chapter filters show exactly the claims
@@ -23,11 +24,18 @@ The report: ``PIDKIT_BROWSER_REPORT=<report folder>`` (e.g. a full report built 
 pages are visited once (module fixtures; one Chromium).  Chapter 2
 has the rule tables and Chapter 3 the most formulas (symbolic derivations in tables and text),
 the pages where raw LaTeX and ``**`` were seen; with them the index, ledger, errata and
-provenance pages are all built.  Chapter 4 alone takes about as long as both (its study ~27 s).
+provenance pages are all built.  Chapter 4 alone takes about as long as both (its study ~27 s);
+Chapters 5 and 6 take minutes cold, too long for every run.  What they show that Chapters 2 and
+3 do not (a claim whose printed value is an expression, ``Kd1*w**2``; a formula given as LaTeX
+with its text in SymPy's str form, as the Chapter 6 model table does; equations with a LaTeX
+left side; matrices; a note made from an expression) is built from a small fixture study
+(:data:`FIXTURE_CLAIMS`, :func:`fixture_study`, a second report in about a second), and the
+text checks run on its page too.  With ``PIDKIT_BROWSER_REPORT`` set to a full report they
+cover Chapters 5 and 6 themselves.
 
 First paint is measured in ``benchmarks/bench_report_pages.py``, never asserted here.
 
-Chromium missing: the module fails under CI (``.ci/run`` installs it) and is skipped locally
+Chromium missing: the tests fail under CI (``.ci/run`` installs it) and are skipped locally
 with the reason.
 """
 
@@ -36,23 +44,16 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 from collections import Counter
 from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
 import pytest
+import sympy
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-if CHROMIUM is None and not os.environ.get("CI"):
-    pytest.skip("chromium is not installed (apt-get install chromium; .ci/run does it)",
-                allow_module_level=True)
-if CHROMIUM is None:  # pragma: no cover - CI must have it
-    raise RuntimeError("chromium is missing under CI: .ci/run must install it")
-
-from playwright.sync_api import sync_playwright  # noqa: E402
-
-from reports import pipeline  # noqa: E402
+from derive import plaintext
+from reports import catalogue, content, pipeline
+from reports.study import StudyOutput, StudySpec
 
 #: one worker runs them all under ``pytest -n`` (``--dist loadgroup``): one Chromium at a time
 pytestmark = [pytest.mark.xdist_group("browser"), pytest.mark.slow]
@@ -64,6 +65,9 @@ CHANGE = 30_000  # ms: the ledger answering a filter (seconds on a busy machine,
 RAW_LATEX = re.compile(r"\\[a-zA-Z]+")
 #: a power in Python syntax: ``l**2``, ``(s + 1)**3``
 PY_POWER = re.compile(r"\*\*")
+#: Python's product, square root and matrix in a formula's plain text: ``l*m``, ``sqrt(x)``,
+#: ``Matrix([[...]])``
+PY_PRODUCT = re.compile(r"\*|\bsqrt\(|\bMatrix\(")
 
 #: the page's text without code blocks (``code``, ``pre``, ``kbd``, ``samp``: source text on
 #: purpose), read with innerText so that only what is rendered counts
@@ -120,12 +124,86 @@ def report(tmp_path_factory) -> Path:
     return out / "report"
 
 
+#: The fixture chapter: claims of the forms Chapters 5 and 6 print (see the module docstring).
+FIXTURE_CLAIMS = """
+[defaults]
+tolerance = {rel = 1e-3}
+
+[[claim]]
+id = "fx/Ki1"
+artifact = "Eq. 9.137"
+printed = "Kd1*w**2"
+quantity = "exact"
+
+[[claim]]
+id = "fx/Kp2"
+artifact = "Eq. 9.146"
+printed = "(a3 + w**2)/b2"
+quantity = "exact"
+diagnosis = "the printed formula drops a3 (fixture)"
+
+[[claim]]
+id = "fx/gain"
+artifact = "Table 9.1"
+printed = 2.0
+"""
+
+FIXTURE_CATALOGUE = catalogue.parse(
+    "kind\tid\tchapter\tclass\tcaption\n"
+    "Table\t9.1\t9\tcomputed\tGains for $\\pm 50\\%$ uncertainty\n",
+    "browser-fixture-catalogue",
+)
+
+
+def fixture_study(settings):
+    """Formulas and values as the Chapter 5 and 6 studies make them."""
+    s, w, K, zeta, omega_n = sympy.symbols("s w K zeta omega_n")
+    l_, m_, psi = sympy.symbols("l m psi")
+    Kd1, a3, b2 = sympy.symbols("Kd1 a3 b2")
+    tf = K / (s**3 + 2 * zeta * omega_n * s**2 + omega_n**2 * s + 1)
+    A = sympy.Matrix([[0, 1, 0], [0, 0, 1], [-1, -omega_n**2, -2 * zeta * omega_n]])
+    out = StudyOutput()
+    out.value("fx/Ki1", sympy.sstr(Kd1 * w**2))
+    out.value("fx/Kp2", sympy.sstr(w**2 / b2), corrected=sympy.sstr((a3 + w**2) / b2))
+    out.value("fx/gain", 2.0)
+    out.table("Table 9.1", "Gains", ["name", "printed", "derived", "gain"], [
+        # as the Chapter 6 model table: LaTeX with its text in SymPy's str form
+        ["(9.1)", content.math(tex=sympy.latex(tf), text=sympy.sstr(tf)),
+         content.math(tf.subs(zeta, sympy.Rational(1, 2))), {"claim": "fx/gain"}],
+        ["(9.2)", content.math(tex=sympy.latex(A), text=sympy.sstr(A)),
+         content.math(sympy.sqrt(l_**2 * m_**2 + psi) / psi),
+         {"value": 1.5}],
+    ])
+    out.artifact("Table 9.1", "regenerated")
+    out.section(
+        "Formulas",
+        content.p("As Chapter 5's model: ",
+                  content.equation("b2", sympy.Symbol("k_a") * l_ * m_ / psi, lhs_tex="b_2"),
+                  " and ", content.equation("K_p(ω)", (a3 + w**2) / b2, lhs_tex=r"K_p(\omega)")),
+        content.ul(content.math(sympy.expand((s + omega_n) ** 6)),
+                   content.math(sympy.Eq(sympy.Symbol("lambda4"), -zeta * omega_n))),
+        content.p("A note made from an expression: C (sI - A)^-1 B is "
+                  + plaintext.plain(tf) + "."),
+    )
+    return out
+
+
 @pytest.fixture(scope="module")
-def browser():
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        yield b
-        b.close()
+def fixture_report(tmp_path_factory) -> Path:
+    """A one-chapter report of :func:`fixture_study` (about a second)."""
+    tmp = tmp_path_factory.mktemp("browser-fixture")
+    claims = tmp / "claims"
+    claims.mkdir()
+    (claims / "ch9.toml").write_text(FIXTURE_CLAIMS, encoding="utf-8")
+    root = tmp / "src"
+    (root / "derive").mkdir(parents=True)
+    (root / "derive" / "a.py").write_text("x = 1\n", encoding="utf-8")
+    spec = StudySpec("ch9", "fixture", "9.1 Formulas as Chapters 5 and 6 make them",
+                     fixture_study, {}, __name__)
+    result = pipeline.build(registry={"ch9": [spec]}, claims_dir=claims,
+                            catalogue=FIXTURE_CATALOGUE, root=root, out=tmp / "build")
+    assert not result.crashed, result.crashed
+    return tmp / "build" / "report"
 
 
 def _ledger_data(report: Path) -> dict:
@@ -164,12 +242,9 @@ def _open(browser, url: str, ledger: bool = False):
     return ctx, page, problems
 
 
-@pytest.fixture(scope="module")
-def visits(browser, report) -> dict[str, dict]:
-    """Every HTML page of the report, opened once: ``{name: {"problems", "ids", "links",
-    "resources", "formulas", "text"}}``."""
+def _visit_all(browser, report: Path, pages=None) -> dict[str, dict]:
     out = {}
-    for path in sorted(report.glob("*.html")):
+    for path in sorted(report.glob("*.html")) if pages is None else pages:
         ctx, page, problems = _open(browser, path.as_uri(), ledger=path.name == "ledger.html")
         try:
             # lazy figures: bring each into view so that a broken one fails to load here too
@@ -192,8 +267,56 @@ def visits(browser, report) -> dict[str, dict]:
     return out
 
 
+@pytest.fixture(scope="module")
+def visits(browser, report) -> dict[str, dict]:
+    """Every HTML page of the report, opened once: ``{name: {"problems", "ids", "links",
+    "resources", "formulas", "text"}}``."""
+    return _visit_all(browser, report)
+
+
+@pytest.fixture(scope="module")
+def fixture_visits(browser, fixture_report) -> dict[str, dict]:
+    """The fixture chapter's page, opened once (as :func:`visits`)."""
+    return _visit_all(browser, fixture_report, [fixture_report / "ch9.html"])
+
+
+def _visible_without_js(browser, pages) -> dict[str, str]:
+    ctx = browser.new_context(viewport={"width": 1400, "height": 1000},
+                              java_script_enabled=False)
+    out = {}
+    try:
+        for path in pages:
+            page = ctx.new_page()
+            page.set_default_timeout(WAIT)
+            page.goto(path.as_uri(), wait_until="load")
+            # Playwright's own evaluation still runs; the page's scripts (KaTeX) did not
+            assert page.evaluate("document.querySelectorAll('.math.rendered').length") == 0
+            out[path.name] = page.evaluate(VISIBLE_TEXT_JS)
+            page.close()
+    finally:
+        ctx.close()
+    return out
+
+
+@pytest.fixture(scope="module")
+def texts_without_js(browser, report, fixture_report) -> dict[str, str]:
+    """The visible text of every page (and the fixture chapter's) with JavaScript off."""
+    pages = sorted(report.glob("*.html"))
+    texts = _visible_without_js(browser, pages)
+    texts.update({f"fixture:{k}": v for k, v in
+                  _visible_without_js(browser, [fixture_report / "ch9.html"]).items()})
+    return texts
+
+
+@pytest.fixture(scope="module", params=["report", "fixture"])
+def checked_visits(request) -> dict[str, dict]:
+    """The report's pages, then the fixture chapter's (the text checks run on both)."""
+    return request.getfixturevalue("visits" if request.param == "report" else "fixture_visits")
+
+
 def test_every_page_is_visited(report, visits):
-    expected = {"index.html", "ledger.html", "errata.html", "provenance.html"}
+    expected = {"index.html", "ledger.html", "errata.html", "derivations.html",
+                "provenance.html"}
     expected |= {p.name for p in report.glob("ch*.html")}
     assert expected <= set(visits), sorted(expected - set(visits))
     assert any(n.startswith("ch") for n in visits), "no chapter page"
@@ -267,32 +390,51 @@ def _hits(pattern: re.Pattern, text: str, width: int = 40) -> list[str]:
 
 
 @pytest.mark.parametrize("pattern", [RAW_LATEX, PY_POWER], ids=["raw-latex", "python-power"])
-def test_visible_text_has_no_raw_latex_or_python_powers(visits, pattern):
-    bad = {name: _hits(pattern, v["text"]) for name, v in visits.items()}
+def test_visible_text_has_no_raw_latex_or_python_powers(checked_visits, pattern):
+    bad = {name: _hits(pattern, v["text"]) for name, v in checked_visits.items()}
     bad = {name: hits for name, hits in bad.items() if hits}
     assert not bad, "\n".join(f"{name} ({len(h)}): " + " | ".join(h[:8])
                               for name, h in bad.items())
 
 
-def test_formulas_are_rendered_by_katex(visits):
-    n = sum(len(v["formulas"]) for v in visits.values())
+@pytest.mark.parametrize("pattern", [RAW_LATEX, PY_POWER], ids=["raw-latex", "python-power"])
+def test_text_without_javascript_has_no_raw_latex_or_python_powers(texts_without_js, pattern):
+    """With JavaScript off every formula shows its plain text: readable, not LaTeX or Python."""
+    assert any("·" in t or "^" in t for t in texts_without_js.values()), "no formula text seen"
+    bad = {name: _hits(pattern, t) for name, t in texts_without_js.items()}
+    bad = {name: hits for name, hits in bad.items() if hits}
+    assert not bad, "\n".join(f"{name} ({len(h)}): " + " | ".join(h[:8])
+                              for name, h in bad.items())
+
+
+def test_formulas_are_rendered_by_katex(checked_visits):
+    n = sum(len(v["formulas"]) for v in checked_visits.values())
     assert n > 0, "no formula ([data-tex]) on any page"
     bad = [f"{name}: {f['where']}: KaTeX did not render {f['tex']!r}"
-           for name, v in visits.items() for f in v["formulas"] if not f["rendered"]]
+           for name, v in checked_visits.items() for f in v["formulas"] if not f["rendered"]]
     assert not bad, f"{len(bad)} of {n} formulas:\n" + "\n".join(bad[:60])
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "issue 14: the plain-text form of a formula (no JavaScript, print) is sympy.sstr, Python "
-    "syntax (reports/content.py math/equation), and ch3_solar passes LaTeX as its text"))
-def test_formula_plain_text_has_no_raw_latex_or_python_powers(visits):
+def test_formula_plain_text_has_no_raw_latex_or_python_syntax(checked_visits):
     bad = []
-    for name, v in visits.items():
+    n = 0
+    for name, v in checked_visits.items():
         for f in v["formulas"]:
-            for pattern, what in ((RAW_LATEX, "raw LaTeX"), (PY_POWER, "'**'")):
+            n += 1
+            for pattern, what in ((RAW_LATEX, "raw LaTeX"), (PY_POWER, "'**'"),
+                                  (PY_PRODUCT, "'*', 'sqrt(' or 'Matrix('")):
                 if pattern.search(f["text"] or ""):
                     bad.append(f"{name}: {f['where']}: plain text has {what}: {f['text'][:120]!r}")
+    assert n > 0, "no formula on any page"
     assert not bad, f"{len(bad)} formulas:\n" + "\n".join(bad[:60])
+
+
+def test_fixture_expression_values_are_shown_readably(fixture_visits):
+    """The printed expressions of the fixture's claims (Chapter 5's form) read as formulas."""
+    text = fixture_visits["ch9.html"]["text"]
+    assert "Kd1·w^2" in text and "(a3 + w^2)/b2" in text and "w^2/b2" in text
+    formulas = [f["text"] for f in fixture_visits["ch9.html"]["formulas"]]
+    assert "[0, 1, 0; 0, 0, 1; -1, -ω_n^2, -2·ω_n·ζ]" in formulas  # a matrix given in str form
 
 
 # -- the ledger page ---------------------------------------------------------------------------

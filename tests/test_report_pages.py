@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 import sympy
 
+from derive import plaintext
 from reports import cache, catalogue, content, errata, pages, pipeline
 from reports.anchors import claim_anchor
 from reports.difference import BANDS
@@ -85,6 +86,12 @@ diagnosis = "read off the figure"
 id = "t/missing"
 artifact = "Table 7.1"
 printed = 9.0
+
+[[claim]]
+id = "eq/expr"
+artifact = "Eq. 7.5"
+printed = "Kd*omega**2"
+quantity = "exact"
 """
 
 #: A long derived expression: its full text must reach the page, the CSV and the LaTeX.
@@ -103,6 +110,7 @@ def study(settings):
     out.value("eq/gain", 4.4)
     out.value("sec/peak", 1.25)
     out.value("fig/settling", 2.6)
+    out.value("eq/expr", "Kd*omega**2", corrected="(a3 + omega**2)/b2")
     out.table("Table 7.1", "Indices", ["Case", "ISE"], [
         ["ok", {"claim": "t/ok"}], ["far", {"claim": "t/far"}], ["near", {"claim": "t/near"}],
         ["open", {"claim": "t/open"}], ["rig", {"claim": "t/rig"}],
@@ -209,13 +217,18 @@ def test_claim_cell_shows_difference_beside_tolerance(project):
 def test_formulas_are_latex_in_full_and_never_truncated(project):
     html = project["ch7"]
     full = sympy.sstr(LONG)
-    assert len(full) > 300
+    readable = plaintext.plain(LONG)
+    assert len(full) > 300 and len(readable) > 300
     assert "..." not in html and "…" not in html.replace("ledger.html#claim-…", "")
     assert f'data-tex="{sympy.latex(LONG)}"' in html
-    assert full in html  # the plain-text fallback, complete
+    # the plain-text fallback (no JavaScript, print), complete and readable: not Python syntax
+    assert readable in html and "x^7" in readable and "**" not in readable
+    assert full not in html
     assert 'src="static/vendor/katex-' in html and 'src="static/report.js"' in html
+    # the CSV keeps the machine-readable str form, complete
     csv = (project["report"] / "tables" / "table-7.2.csv").read_text("utf-8")
     assert full in csv and "..." not in csv
+    assert f"short,{sympy.sstr(X**2 * Y**2)}\n" in csv
     tex = (project["report"] / "tables" / "table-7.2.tex").read_text("utf-8")
     assert f"${sympy.latex(LONG)}$" in tex
     assert (project["report"] / "static" / "report.js").is_file()
@@ -226,7 +239,34 @@ def test_section_blocks_render_escaped(project):
     html = project["ch7"]
     assert "<li><code>code</code> and <sub>sub</sub></li>" in html
     assert "a plain &lt;b&gt;string&lt;/b&gt; is a paragraph of text" in html
-    assert f'data-tex="K_p = {sympy.latex(LONG / X)}"' in html
+    assert f'data-tex="K_{{p}} = {sympy.latex(LONG / X)}"' in html  # the name as SymPy writes it
+    assert f">K_p = {plaintext.plain(LONG / X)}</span>" in html
+
+
+def test_formula_plain_text_is_readable(project):
+    """No formula's text on a page is Python syntax or LaTeX (what shows without JavaScript,
+    in print, and what report.js keeps as data-text)."""
+    html = project["ch7"]
+    texts = [unescape(t) for t in re.findall(r'<span class="math[^"]*" data-tex="[^"]*">([^<]*)'
+                                             r'</span>', html)]
+    assert len(texts) >= 3
+    for t in texts:
+        assert "**" not in t and not re.search(r"\\[A-Za-z]+", t), t
+        assert "*" not in t and "sqrt(" not in t, t
+
+
+def test_expression_values_are_shown_readably(project):
+    """A claim whose value is an expression in SymPy's str form (a printed formula transcribed):
+    shown in the formulas' spelling on the page, kept as is in ledger.json and the CSV."""
+    html = project["ch7"]
+    cell = html.split(f"ledger.html#{claim_anchor('eq/expr')}", 1)[1].split("</td>", 1)[0]
+    assert '<span class="printed">Kd·ω^2</span>' in cell
+    assert '<span class="regen">Kd·ω^2</span>' in cell
+    assert '<span class="corr">(a3 + ω^2)/b2</span>' in cell
+    assert "**" not in html
+    claim = next(c for c in project["ledger"]["claims"] if c["id"] == "eq/expr")
+    assert claim["printed"] == claim["regenerated"] == "Kd*omega**2"
+    assert claim["corrected"] == "(a3 + omega**2)/b2"
 
 
 def _forge(kw, mutate):
@@ -284,7 +324,30 @@ def test_content_normalises_any_json():
     out = content.blocks(junk)
     assert out[0] == {"p": ["a", {"code": "1"}, "<x>", "3"]}
     assert all(len(b) == 1 and next(iter(b)) in content.BLOCKS for b in out)
-    assert content.plain(content.p("a", content.math(X**2), "b")) == "ax**2b"
+    assert content.plain(content.p("a", content.math(X**2), "b")) == "ax^2b"
+    # a formula's str form survives the canonical form (the CSV reads it)
+    m = content.part({"math": "x^{2}", "text": "x^2", "str": "x**2"})
+    assert m == {"math": "x^{2}", "text": "x^2", "str": "x**2"}
+    assert content.machine_text(m) == "x**2"
+    assert content.machine_text(content.part({"math": "x"})) == "x"
+
+
+def test_math_parts_carry_plain_text_and_str_form():
+    m = content.math(X**2 * Y**2)
+    assert m == {"math": "x^{2} y^{2}", "text": "x^2·y^2", "str": "x**2*y**2"}
+    assert content.math(X) == {"math": "x", "text": "x"}  # no str form where it is the same
+    # a given text in str form is shown respelled, and kept for machines
+    m = content.math(tex=r"\frac{a}{b}", text="a*b**2")
+    assert m == {"math": r"\frac{a}{b}", "text": "a·b^2", "str": "a*b**2"}
+    e = content.equation("K_p(ω)", X**2 / Y, lhs_tex=r"K_p(\omega)")
+    assert e == {"math": r"K_p(\omega) = \frac{x^{2}}{y}", "text": "K_p(ω) = x^2/y",
+                 "str": "K_p(ω) = x**2/y"}
+    # a plain name on the left is written as SymPy writes the symbol; other text is kept
+    assert content.equation("delta4", X)["math"] == r"\delta_{4} = x"
+    assert content.equation("delta4", X)["text"] == "δ4 = x"
+    assert content.equation("C(s)", X)["math"] == "C(s) = x"
+    with pytest.raises(ValueError, match="needs text="):
+        content.math(tex=r"\alpha")
 
 
 def test_index_names_the_thesis_and_defines_every_status(project):
@@ -358,7 +421,7 @@ def test_errata_places_a_citation_on_its_erratum():
 def test_pages_are_byte_reproducible(project, tmp_path):
     kw = dict(project["kw"], out=tmp_path / "again")
     pipeline.build(**kw)
-    for name in ("index.html", "ch7.html", "errata.html", "provenance.html",
+    for name in ("index.html", "ch7.html", "errata.html", "derivations.html", "provenance.html",
                  "tables/table-7.2.csv", "tables/table-7.2.tex"):
         assert (tmp_path / "again" / "report" / name).read_bytes() == \
             (project["report"] / name).read_bytes(), name

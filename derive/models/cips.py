@@ -67,6 +67,7 @@ from types import SimpleNamespace
 
 import sympy
 
+from derive.checks import not_derivation, verified_by
 from derive.errors import InputError
 
 __all__ = [
@@ -119,6 +120,7 @@ def _check_input(inp: str) -> str:
 
 
 # ------------------------------------------------------------------------------ symbols
+@not_derivation("an accessor of the module's SymPy symbols")
 @functools.cache
 def symbols() -> SimpleNamespace:
     """All symbols of the CIPS model (see the module docstring)."""
@@ -174,6 +176,10 @@ def _psi_expr():
 
 
 # ----------------------------------------------------------------------- Lagrange mechanics
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_cips_mechanics_numerically",
+    equations=("A.2",),
+)
 @functools.cache
 def kinematics() -> SimpleNamespace:
     """Centre of mass of the pendulum (functions of t): ``xG = x + l sin(theta)``,
@@ -182,6 +188,7 @@ def kinematics() -> SimpleNamespace:
     return SimpleNamespace(xG=S.xt + S.l * sympy.sin(S.tht), yG=S.l * sympy.cos(S.tht))
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_cips_mechanics_numerically")
 @functools.cache
 def energies() -> SimpleNamespace:
     """Kinetic energy T, potential energy V, Rayleigh dissipation R and E = T + V (in the state
@@ -202,6 +209,10 @@ def energies() -> SimpleNamespace:
     )
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_cips_mechanics_numerically",
+    equations=("A.5", "A.6"),
+)
 @functools.cache
 def lagrange_equations() -> tuple:
     """Lagrange's equations with dissipation, ``d/dt dL/dqd - dL/dq + dR/dqd - Q = 0``,
@@ -219,6 +230,10 @@ def lagrange_equations() -> tuple:
     return tuple(res)
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_cips_mechanics_numerically",
+    equations=("A.2", "A.3"),
+)
 @functools.cache
 def reaction_forces() -> SimpleNamespace:
     """Pivot forces on the pendulum by Newton's law for its centre of mass: horizontal
@@ -231,6 +246,10 @@ def reaction_forces() -> SimpleNamespace:
     return SimpleNamespace(lam=sympy.expand(lam), gam=sympy.expand(gam))
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_cips_mechanics_numerically",
+    equations=("5.1", "A.10"),
+)
 @functools.cache
 def mass_matrix_determinant():
     """``J (M_c + m) + M_c m l^2 + m^2 l^2 sin^2(theta)`` (the denominator of (5.1), (A.10))."""
@@ -238,6 +257,10 @@ def mass_matrix_determinant():
     return _psi_expr() + S.m**2 * S.l**2 * sympy.sin(S.th) ** 2
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_cips_mechanics_numerically",
+    equations=("A.11", "A.10"),
+)
 @functools.cache
 def equations_of_motion() -> dict:
     """Lagrange's equations solved for the accelerations: ``{xdd: ..., thdd: ...}`` over the
@@ -257,6 +280,10 @@ def equations_of_motion() -> dict:
     return out
 
 
+@verified_by(
+    "tests/test_codegen_backends.py::test_the_pendulum_accelerations_equal_lambdify",
+    equations=("A.11",),
+)
 @functools.cache
 def grouped_equations_of_motion() -> SimpleNamespace:
     """:func:`equations_of_motion` rewritten in the parameter groups ``sigma = J + m l^2``,
@@ -283,6 +310,7 @@ def _force(input: str):
     return S.F if input == "F" else S.ka * S.u
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_cips_mechanics_numerically")
 @functools.cache
 def state_equations(input: str = "F") -> sympy.Matrix:
     """``d/dt (x, xd, theta, thetad) = f`` (nonlinear, Appendix A angle); ``input="u"``
@@ -294,6 +322,7 @@ def state_equations(input: str = "F") -> sympy.Matrix:
     return f.xreplace({S.F: _force(input)})
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_cips_mechanics_numerically")
 @functools.cache
 def jacobian(input: str = "F") -> tuple:
     """Exact linearisation about the upright equilibrium ``x = xd = theta = thetad = 0``,
@@ -331,6 +360,11 @@ def _transform(A, B, angle_sign):
     return T * A * T, T * B
 
 
+@verified_by(
+    "tests/test_cips_model.py::test_linear_model_equals_numeric_jacobian",
+    "tests/test_cips_model.py::test_transfer_functions_equal_ss2tf",
+    equations=("5.3", "5.4", "5.5"),
+)
 @functools.cache
 def state_space(
     set: str = "exact", angle_sign: int = THESIS, damping: bool = True, input: str = "u"
@@ -353,6 +387,10 @@ def state_space(
     return A.applyfunc(sympy.factor), B.applyfunc(sympy.factor), C
 
 
+@verified_by(
+    "tests/test_cips_model.py::test_transfer_functions_equal_ss2tf",
+    equations=("5.6", "5.7", "5.8"),
+)
 @functools.cache
 def transfer_functions(
     set: str = "exact", angle_sign: int = THESIS, damping: bool = False, input: str = "u"
@@ -389,6 +427,11 @@ def _leading_ratio(expr):
     return pn, pd, sympy.cancel(pn.LC() / pd.LC())
 
 
+@verified_by(
+    "tests/test_cips_model.py::test_coefficients_match_transfer_functions",
+    "tests/test_derive_crosschecks.py::test_cips_thesis_plants_numerically",
+    equations=("5.9", "5.10", "5.11", "5.12"),
+)
 @functools.cache
 def coefficients(set: str = "exact", input: str = "u") -> dict:
     """The thesis's coefficients computed from the damping-free transfer functions:
@@ -432,6 +475,7 @@ def _name_factors(expr):
     return rename(num) / rename(den)
 
 
+@verified_by("tests/test_derive_crosschecks.py::test_cips_thesis_plants_numerically")
 @functools.cache
 def named_coefficients(set: str = "exact", input: str = "u") -> dict:
     """:func:`coefficients` written with the thesis's symbols sigma, psi, e.g. exact
@@ -440,6 +484,10 @@ def named_coefficients(set: str = "exact", input: str = "u") -> dict:
     return {k: _name_factors(v) for k, v in c.items() if k in ("b1", "b2", "a2")}
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_cips_thesis_plants_numerically",
+    equations=("5.9", "5.11"),
+)
 @functools.cache
 def thesis_plants(
     set: str = "exact", angle_sign: int = THESIS, input: str = "u", symbolic: bool = False
@@ -464,6 +512,11 @@ def _pid(Kp, Ki, Kd, N=None):
     return Kp + Ki / s + Kd * N * s / (s + N)
 
 
+@verified_by(
+    "tests/test_cips_sim.py::test_loop_polynomial_matches_derive_5_170",
+    "tests/test_cips_sim.py::test_closed_loop_poles_are_roots_of_the_loop_polynomial",
+    equations=("5.14", "5.15", "5.16", "5.170"),
+)
 @functools.cache
 def loop_characteristic(filtered: bool = False) -> sympy.Poly:
     """Numerator of ``1 - P1 C1 + P2 C2`` ((5.14), thesis angle) with the symbolic thesis plants
@@ -529,6 +582,10 @@ def _tex(expr) -> str:
 
 
 # ----------------------------------------------------------------------- printed equations
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 @functools.cache
 def printed_equations() -> dict:
     """The printed model equations typed from the thesis exactly as printed.
@@ -899,6 +956,10 @@ def _compare_all() -> tuple:
     return tuple(_compare_one(eq, item) for eq, item in printed_equations().items())
 
 
+@not_derivation(
+    "a comparison tool: derived against printed, decided by an exact zero test; the "
+    "derivations it compares carry their checks"
+)
 def compare_printed() -> list[dict]:
     """For every printed equation of :func:`printed_equations`: ``{"eq", "printed",
     "derived", "correct", "difference", "note", "convention"}`` (and the LaTeX of the formulas,

@@ -43,7 +43,9 @@ from types import SimpleNamespace
 
 import sympy
 
+from derive.checks import not_derivation, verified_by
 from derive.errors import InputError
+from derive.plaintext import plain
 
 __all__ = [
     "symbols",
@@ -65,6 +67,7 @@ __all__ = [
 _MODELS = ("nonreheat", "reheat", "newengland")
 
 
+@not_derivation("an accessor of the module's SymPy symbols")
 @cache
 def symbols() -> SimpleNamespace:
     """The LFC symbols (all positive except ``s``, the PID gains (real) and ``u``)."""
@@ -83,12 +86,20 @@ def _model(model: str) -> str:
     return model
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_blocks_against_python_control",
+    equations=("6.1",),
+)
 def governor(S=None):
     """``G_G = 1/(1 + s T_G)``."""
     S = S or symbols()
     return 1 / (1 + S.s * S.T_G)
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_blocks_against_python_control",
+    equations=("6.3",),
+)
 def turbine(reheat: bool = False, S=None):
     """Non-reheat ``1/(1 + s T_T)``; reheat: HP fraction ``c`` direct, ``1 - c`` through the
     reheater ``1/(1 + s T_R)`` (the physical model behind (6.3)), cancelled to one fraction."""
@@ -99,6 +110,10 @@ def turbine(reheat: bool = False, S=None):
     return sympy.cancel(hp * (S.c + (1 - S.c) / (1 + S.s * S.T_R)))
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_blocks_against_python_control",
+    equations=("6.33",),
+)
 def power_system(kind: str = "KP", S=None):
     """``K_P/(1 + s T_P)`` (``kind="KP"``) or ``1/(2 H s + D)`` (``"inertia"``, (6.33))."""
     S = S or symbols()
@@ -114,6 +129,10 @@ def _blocks(model: str, S=None):
             power_system("inertia" if model == "newengland" else "KP", S))
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_blocks_against_python_control",
+    equations=("6.1",),
+)
 def area_equations(model: str, S=None):
     """The block equations of one area (Fig. 6.3) as a list of expressions ``= 0`` in the
     unknowns ``(Δf, ΔP_G, ΔX_G)``, with inputs ``u``, ``ΔP_d`` and ``ΔP_tie``; returns
@@ -131,6 +150,10 @@ def _solve_area(model: str, S=None):
     return sol[unknowns[0]], inp
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_blocks_against_python_control",
+    equations=("6.1",),
+)
 @cache
 def open_loop(model: str):
     """``G_G G_T G_P`` (droop not closed), cancelled."""
@@ -138,6 +161,10 @@ def open_loop(model: str):
     return sympy.cancel(GG * GT * GP)
 
 
+@verified_by(
+    "tests/test_lfc_models.py::test_symbolic_plants_equal_python_control_reductions",
+    equations=("6.1", "6.2", "6.3", "6.4", "6.33"),
+)
 @cache
 def plant(model: str):
     """``Δf/u`` with the droop closed (6.1), solved from the block equations (no load, no tie)."""
@@ -149,6 +176,10 @@ def _pid(S):
     return S.Kp + S.Ki / S.s + S.Kd * S.s
 
 
+@verified_by(
+    "tests/test_lfc_models.py::test_load_path_symbolic_equals_numeric_equals_feedback",
+    "tests/test_lfc_models.py::test_linear_run_equals_forced_response_of_load_path",
+)
 @cache
 def load_path(model: str, controller=None):
     """``Δf/ΔP_d`` with ``u = -C Δf`` (default the ideal PID), solved from the block equations."""
@@ -160,6 +191,10 @@ def load_path(model: str, controller=None):
     return sympy.cancel(sympy.diff(sol[unknowns[0]], inp.P_d))
 
 
+@verified_by(
+    "tests/test_lfc_models.py::test_two_area_simulation_equals_symbolic_closed_loop",
+    equations=("6.5", "6.6"),
+)
 @cache
 def two_area(controller=None, model: str = "nonreheat"):
     """Two areas of ``model`` (symbols suffixed 1, 2) joined by the tie line (6.6) with
@@ -219,6 +254,10 @@ def two_area(controller=None, model: str = "nonreheat"):
     return out
 
 
+@verified_by(
+    "tests/test_lfc_models.py::test_corrected_6_13_b0_and_6_14_realisation",
+    equations=("6.13",),
+)
 @cache
 def generalised_6_13() -> SimpleNamespace:
     """(6.13) derived from the non-reheat plant: ``G = K/(s^3 + b2 s^2 + b1 s + b0)`` (monic
@@ -234,6 +273,10 @@ def generalised_6_13() -> SimpleNamespace:
     return SimpleNamespace(K=K, b0=b0, b1=b1, b2=b2, G=G, sigma=S.T_G * S.T_T * S.T_P)
 
 
+@verified_by(
+    "tests/test_lfc_models.py::test_corrected_6_13_b0_and_6_14_realisation",
+    equations=("6.14",),
+)
 def state_space_6_14(corrected: bool = True):
     """(6.14) in the symbols ``b0 b1 b2 K``: companion form, last row ``-b0 -b1 -b2``
     (``corrected=False``: as printed, ``+b2``)."""
@@ -251,6 +294,10 @@ def _tf_of(A, B, C):
     return sympy.cancel((C * (S.s * sympy.eye(n) - A).inv() * B)[0, 0])
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_lfc_characteristic_6_15_roots_are_the_feedback_poles",
+    equations=("6.13", "6.15"),
+)
 def characteristic_6_15():
     """Numerator of ``1 + G C`` for ``G`` of (6.13) in ``b0 b1 b2 K`` and the ideal PID,
     monic in s (the loop polynomial (6.15))."""
@@ -261,6 +308,10 @@ def characteristic_6_15():
     return sympy.expand(p.as_expr() / p.LC())
 
 
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 @cache
 def printed_equations() -> dict:
     """The printed equations typed from the thesis (K_G = K_T = 1)."""
@@ -333,7 +384,7 @@ def _compare():
         ok = _same(pr[name], getattr(g, name))
         note = "monic form of (6.2)"
         if not ok:
-            note += f"; derived {name} = {sympy.sstr(sympy.factor(getattr(g, name)))}"
+            note += f"; derived {name} = {plain(sympy.factor(getattr(g, name)))}"
         rows.append({"equation": f"(6.13) {name}", "printed": sympy.sstr(pr[name]),
                      "derived": sympy.sstr(sympy.factor(getattr(g, name))), "equal": ok,
                      "note": note, "printed_latex": sympy.latex(pr[name]),
@@ -347,7 +398,7 @@ def _compare():
     rows.append({"equation": "(6.14)", "printed": sympy.sstr(Ap),
                  "derived": sympy.sstr(Ac), "equal": ok, "printed_latex": sympy.latex(Ap),
                  "derived_latex": sympy.latex(Ac),
-                 "note": "C (sI - A)^-1 B of the printed A is " + sympy.sstr(tf_p)
+                 "note": "C (sI - A)^-1 B of the printed A is " + plain(tf_p)
                  + ("" if ok else "; with the last entry -b2 it equals (6.13): "
                     + str(_same(_tf_of(Ac, Bc, Cc), target)))})
     row("(6.15)", P["(6.15)"], characteristic_6_15(), "PID loop polynomial 1 + G C = 0")
@@ -356,6 +407,10 @@ def _compare():
     return tuple(rows)
 
 
+@not_derivation(
+    "a comparison tool: derived against printed, decided by an exact zero test; the "
+    "derivations it compares carry their checks"
+)
 def compare_printed() -> list[dict]:
     """Rows ``{equation, printed, derived, equal, note}`` (and ``printed_latex``,
     ``derived_latex``: the same formulas in LaTeX), decided symbolically (exact zero test of

@@ -61,6 +61,7 @@ from types import SimpleNamespace
 
 import sympy
 
+from derive.checks import not_derivation, verified_by
 from derive.errors import InputError
 
 __all__ = [
@@ -111,6 +112,7 @@ def _check_reading(reading):
 
 
 # ------------------------------------------------------------------------------ symbols
+@not_derivation("an accessor of the module's SymPy symbols")
 @functools.cache
 def symbols() -> SimpleNamespace:
     """All symbols of the RIPS model (see the module docstring)."""
@@ -148,6 +150,10 @@ def _to_symbols(expr):
 
 
 # ---------------------------------------------------------------------------- mechanics
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_mechanics_numerically",
+    equations=("B.1",),
+)
 @functools.cache
 def kinematics(zero: str = "upright", sign: int = -1) -> sympy.Matrix:
     """Centre of mass ``G`` of the pendulum (functions of t), see the module docstring."""
@@ -167,6 +173,10 @@ def _trig_reduce(expr, angle):
     return sympy.expand(e.subs(sympy.sin(angle) ** 2, 1 - sympy.cos(angle) ** 2))
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_mechanics_numerically",
+    equations=("B.1",),
+)
 @functools.cache
 def velocity_components(zero: str = "upright", sign: int = -1):
     """``G'`` projected on the rotating basis ``(e_r, e_t, e_z)`` of the arm (from the
@@ -181,6 +191,11 @@ def velocity_components(zero: str = "upright", sign: int = -1):
     return tuple(_trig_reduce((vG.T * e)[0, 0], th) for e in (er, et, ez))
 
 
+@verified_by(
+    "tests/test_rips_model.py::test_power_balance",
+    "tests/test_rips_model.py::test_energy_conserved_without_damping_and_input",
+    equations=("B.1",),
+)
 @functools.cache
 def energies(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
     """``T``, ``V``, Rayleigh ``R`` (in time functions) and ``E = T + V`` (state symbols)."""
@@ -198,6 +213,10 @@ def energies(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
     return SimpleNamespace(T=T, V=V, R=R, E=_to_symbols(T + V))
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_mechanics_numerically",
+    equations=("B.2",),
+)
 @functools.cache
 def lagrange_equations(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
     """The two Euler-Lagrange residuals (= 0) in state symbols, input torque ``tau``:
@@ -225,12 +244,20 @@ def _split(zero, sign, tilt_inertia):
     return M, h
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_mechanics_numerically",
+    equations=("B.8",),
+)
 @functools.cache
 def mass_matrix(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
     """The (symmetric) mass matrix of the residuals: coefficients of (thetaddot, alphaddot)."""
     return _split(zero, sign, tilt_inertia)[0]
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_mechanics_numerically",
+    equations=("B.2",),
+)
 @functools.cache
 def equations_of_motion(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
     """``{thetaddot: ..., alphaddot: ...}`` from the Lagrange equations (input tau):
@@ -243,6 +270,10 @@ def equations_of_motion(zero: str = "upright", sign: int = -1, tilt_inertia: boo
     return {S.thdd: acc[0] / det, S.aldd: acc[1] / det}
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_mechanics_numerically",
+    equations=("B.3", "3.146"),
+)
 def motor_torque(emf_scale=1):
     """(B.3) as it must read: ``tau = k_t (V_m - emf_scale k_m theta')/R_m`` (``emf_scale`` = 1;
     the as-printed reading of (3.146) has ``k_m/R_m``).  The thesis prints ``k_m`` for ``k_t``
@@ -251,6 +282,10 @@ def motor_torque(emf_scale=1):
     return S.kt * (S.Vm - emf_scale * S.km * S.thd) / S.Rm
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_mechanics_numerically",
+    equations=("B.3",),
+)
 @functools.cache
 def state_equations(input: str = "V", damping: bool = True, zero: str = "upright",
                     sign: int = -1, tilt_inertia: bool = False, emf_scale=1) -> sympy.Matrix:
@@ -267,6 +302,10 @@ def state_equations(input: str = "V", damping: bool = True, zero: str = "upright
     return f
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_linearise_is_the_finite_difference_jacobian",
+    equations=("3.146",),
+)
 @functools.cache
 def linearise(input: str = "V", damping: bool = True, zero: str = "upright", sign: int = -1,
               emf_scale=1):
@@ -298,6 +337,11 @@ def linearise(input: str = "V", damping: bool = True, zero: str = "upright", sig
     return A, B
 
 
+@verified_by(
+    "tests/test_rips_model.py::test_linearisation_is_the_jacobian_of_the_nonlinear_rhs",
+    "tests/test_rips_model.py::test_generated_code_equals_sympy_evaluation",
+    equations=("3.146",),
+)
 @functools.cache
 def state_space(reading: str = "corrected", damping: bool = False):
     """(3.146): ``(A, B, C, D)`` with states (theta, alpha, theta', alpha'), input V_m, outputs
@@ -311,6 +355,10 @@ def state_space(reading: str = "corrected", damping: bool = False):
     return A, B, C, D
 
 
+@verified_by(
+    "tests/test_rips_model.py::test_transfer_functions_match_the_state_space",
+    equations=("3.145",),
+)
 @functools.cache
 def transfer_functions(reading: str = "corrected", damping: bool = False):
     """(3.145): ``theta/V`` and ``alpha/V`` over the common denominator ``det(sI - A)``
@@ -354,6 +402,10 @@ def _coeff(poly, k):
     return sympy.factor(poly.coeff_monomial(symbols().s**k))
 
 
+@verified_by(
+    "tests/test_rips_model.py::test_transfer_functions_match_the_state_space",
+    equations=("3.145",),
+)
 @functools.cache
 def tf_coefficients(reading: str = "corrected", damping: bool = False) -> dict:
     """The coefficients of (3.145): ``P1 = (b1 s^2 + b_s s + b2)/(s^4 + d1 s^3 + d2 s^2 + d3 s
@@ -396,6 +448,7 @@ TABLE_B_1_ROWS = (
 UNSTATED = {"g": "9.81", "Dr": "0", "Dp": "0"}
 
 
+@not_derivation("Table B.1's parameters as exact numbers (data)")
 def table_b_1() -> dict:
     """Model parameters ``Rm, kt, km, Mr, Lr, Mp, Lp, Jr, Jp, Dr, Dp, g`` as exact Rationals
     (Table B.1; ``J_r = M_r L_r^2/12``, ``J_p = M_p L_p^2/12``; ``g = 9.81``, ``D_r = D_p = 0``)."""
@@ -418,6 +471,10 @@ def _subs_table():
 
 
 # ----------------------------------------------------------------------- printed material
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 def printed_numbers() -> dict:
     """(3.145)-(3.146) as printed (strings, to keep the printed precision)."""
     return {
@@ -428,6 +485,10 @@ def printed_numbers() -> dict:
     }
 
 
+@not_derivation(
+    "a transcription of the thesis's printed text (data, not derived); the derivation it is "
+    "compared with carries the check"
+)
 @functools.cache
 def printed_equations() -> dict:
     """(B.1)-(B.8) typed from the thesis as printed (Appendix B, lines 4347-4375)."""
@@ -622,6 +683,7 @@ def _close(p: float, v: float, tol: float) -> bool:
     return abs(p - v) <= tol
 
 
+@not_derivation("decides a printed number against the derived value (a comparison tool)")
 def diagnose_number(text: str, corrected: float, reading: float) -> tuple[bool, str]:
     """Decide one printed number against the corrected value and the as-printed reading:
     (equal to the derivation?, computed note).  Tolerance: half a unit of the last printed
@@ -672,6 +734,10 @@ def _compare_all() -> tuple:
     return tuple(rows)
 
 
+@not_derivation(
+    "a comparison tool: derived against printed, decided by an exact zero test; the "
+    "derivations it compares carry their checks"
+)
 def compare_printed() -> list[dict]:
     """Rows ``{equation, entry, printed, derived, value_printed, value_derived, value_reading,
     equal, note}`` for (B.1)-(B.8) (decided symbolically, in the convention of (3.146), with
@@ -682,6 +748,7 @@ def compare_printed() -> list[dict]:
 
 
 # ------------------------------------------------------------------- SIMO QRAWCP (3.33)
+@not_derivation("an accessor of the module's SymPy symbols")
 @functools.cache
 def simo_symbols() -> SimpleNamespace:
     """Symbols of the RIPS SIMO loop: the (3.145) coefficients ``b1 b_s b2 a1 a2 a3 d1..d4``,
@@ -693,6 +760,10 @@ def simo_symbols() -> SimpleNamespace:
                            **{str(x): x for x in c})
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_simo_loop_against_python_control",
+    equations=("3.33",),
+)
 @functools.cache
 def simo_characteristic() -> sympy.Poly:
     """(3.33) for the RIPS, ``1 + P1 C1 + P2 C2 = 0`` times ``s D``:
@@ -710,6 +781,10 @@ def simo_characteristic() -> sympy.Poly:
                       + N2 * (kd2 * s**2 + kp2 * s + ki2), s)
 
 
+@verified_by(
+    "tests/test_derive_crosschecks.py::test_rips_simo_loop_against_python_control",
+    equations=("3.39", "3.40"),
+)
 @functools.cache
 def simo_matching():
     """Coefficient matching with the target ``s^5 + p4 s^4 + ... + p0`` (3.39): ``M g = rhs``,

@@ -7,6 +7,8 @@ so :mod:`reports.cli` does not register it).
 - :func:`add_plant_arguments` / :func:`all_pole_plant`: ``--num`` / ``--den`` parsed by the safe
   parser of :mod:`derive.parse`, and the all-pole check of the QRAWCP/LQG realisations.
 - :func:`assignments`: ``NAME=VALUE,...`` lists (``--set``) with a whitelist of names.
+- Text output: :func:`fmt_number`, :func:`fmt_poly` (highest power first),
+  :func:`fmt_poly_ascending` (constant first), :func:`fmt_poles`.
 """
 
 from __future__ import annotations
@@ -87,3 +89,35 @@ def add_weight_arguments(p, r_help: str = "the scalar R > 0 (default 1)") -> Non
     """``--q`` (diagonal of Q) and ``--r`` of the LQR-based commands."""
     p.add_argument("--q", help="diagonal of Q, comma separated (default: all ones)")
     p.add_argument("--r", default="1", help=r_help)
+
+
+# --------------------------------------------------------------------------------------------
+# text output of the commands
+
+
+def fmt_number(x) -> str:
+    """``-`` for None, a string as it is, else 6 significant digits."""
+    if x is None:
+        return "-"
+    if isinstance(x, str):
+        return x
+    return f"{x:.6g}"
+
+
+def fmt_poly(coeffs) -> str:
+    """``+1*s^2 +2*s +1`` from coefficients highest power first."""
+    n = len(coeffs) - 1
+    return " ".join(f"{c:+.6g}*s^{n - i}" if n - i > 1 else
+                    (f"{c:+.6g}*s" if n - i == 1 else f"{c:+.6g}")
+                    for i, c in enumerate(coeffs))
+
+
+def fmt_poly_ascending(c) -> str:
+    """``+1 +2*s +1*s^2`` from coefficients constant first."""
+    return " ".join(f"{v:+.6g}" if k == 0 else f"{v:+.6g}*s" if k == 1 else f"{v:+.6g}*s^{k}"
+                    for k, v in enumerate(c))
+
+
+def fmt_poles(poles) -> str:
+    """``-1, -2+3j`` from ``(re, im)`` pairs."""
+    return ", ".join(f"{re:.6g}" if im == 0 else f"{re:.6g}{im:+.6g}j" for re, im in poles)

@@ -1,4 +1,5 @@
-"""``pidkit build [--only CHAPTER ...] [--jobs N] [--no-cache] [--out DIR]``: regenerate the report.
+"""``pidkit build [--only CHAPTER ...] [--jobs N] [--no-cache] [--out DIR] [--pdf [PATH]]``:
+regenerate the report (``--pdf``: then print it to one PDF, :mod:`reports.pdf`).
 
 Prints a progress bar on stderr when it is a terminal (study names and times; one plain line per
 finished study otherwise) and, at the end, the claim and artifact statuses, the missing claims and
@@ -41,8 +42,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--only", metavar="CHAPTER", nargs="+", action="extend",
                    help="build only these chapters (ch2, ch3, ...); the report then holds only "
                    "them and replaces the previous one")
-    p.add_argument("--jobs", "-j", metavar="N", type=_jobs, default=1,
-                   help="run studies in N processes (default 1)")
+    p.add_argument("--jobs", "-j", metavar="N", type=_jobs, default=None,
+                   help="run studies and render figures in N processes (default: the usable "
+                   "cores; 1: serially, in this process)")
     p.add_argument("--no-cache", action="store_true",
                    help="recompute every study (fresh results are still written to the cache)")
     p.add_argument("--out", metavar="DIR", default=None,
@@ -50,6 +52,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    "pyproject.toml); the report goes to DIR/report, the cache to DIR/cache, "
                    "generated code to DIR/gen (unless $PIDKIT_GEN_DIR is set)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--pdf", metavar="PATH", nargs="?", const="", default=None,
+                   help="then print the report to one PDF with Chromium (index, chapters, "
+                   "errata, derivations, provenance; default PATH: <report>/report.pdf); needs "
+                   "chromium and Playwright for Python")
     p.set_defaults(func=run)
     return p
 
@@ -57,9 +63,17 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args) -> dict:
     from reports.pipeline import build
 
+    pdf = getattr(args, "pdf", None)
+    if pdf is not None:  # fail before the studies run
+        from reports import pdf as pdf_mod
+
+        pdf_mod.check_available()
     result = build(chapters=args.only, jobs=args.jobs, use_cache=not args.no_cache,
                    out=args.out, progress=not args.json)
-    return result.to_dict()
+    out = result.to_dict()
+    if pdf is not None:
+        out["pdf"] = str(pdf_mod.print_report(result.report_dir, pdf or None))
+    return out
 
 
 def exit_status(result: dict) -> int:
@@ -106,6 +120,7 @@ def format_text(result: dict) -> str:
                  f"recomputed {result['cache_misses']}; wall time {result['wall_time']:.2f} s"
                  + ("; report unchanged (nothing rewritten)" if result.get("unchanged") else ""))
     lines += _times(result.get("timings", []))
+    lines += [f"pdf: {result['pdf']}"] if result.get("pdf") else []
     return "\n".join(lines)
 
 

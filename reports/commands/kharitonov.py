@@ -22,7 +22,7 @@ import argparse
 
 from derive.errors import InputError
 from derive.parse import parse_vector
-from reports.commands._common import negative_values
+from reports.commands._common import fmt_poly_ascending, negative_values
 
 NAME = "kharitonov"
 MAX_COEFFICIENTS = 51  # degree <= 50
@@ -65,13 +65,6 @@ def run(args) -> dict:
     return kharitonov_analysis(lower, upper).to_json()
 
 
-def _fmt_poly(c) -> str:
-    terms = []
-    for k, v in enumerate(c):
-        terms.append(f"{v:+.6g}" if k == 0 else f"{v:+.6g}*s" if k == 1 else f"{v:+.6g}*s^{k}")
-    return " ".join(terms)
-
-
 def _fmt_roots(rs) -> str:
     return ", ".join(f"{re:.6g}" if im == 0 else f"{re:.6g}{im:+.6g}j" for re, im in rs)
 
@@ -84,7 +77,7 @@ def format_text(result: dict) -> str:
     for name, c, rs, ok, pat, ag in zip(result["names"], result["polynomials"], result["roots"],
                                         result["hurwitz"], result["patterns"].values(), agree,
                                         strict=True):
-        lines.append(f"  {name} [{' '.join(pat)}]: {_fmt_poly(c)}")
+        lines.append(f"  {name} [{' '.join(pat)}]: {fmt_poly_ascending(c)}")
         lines.append(f"     roots: {_fmt_roots(rs)}   Hurwitz: {'yes' if ok else 'NO'}")
         if not ag:
             lines.append("     (the floating-point roots disagree with the exact Routh verdict: "
@@ -100,5 +93,5 @@ def format_text(result: dict) -> str:
     w = result.get("witness")
     if w:
         lines.append(f"  witness (a member of the box, not Hurwitz): {w['name']} = "
-                     f"{_fmt_poly(w['coefficients'])}")
+                     f"{fmt_poly_ascending(w['coefficients'])}")
     return "\n".join(lines)

@@ -29,7 +29,7 @@ import argparse
 
 from derive.errors import InputError
 from derive.parse import parse_number
-from reports.commands._common import assignments, floats, negative_values
+from reports.commands._common import assignments, floats, fmt_poly_ascending, negative_values
 
 NAME = "lfc"
 MODELS = ("nonreheat", "reheat", "newengland")
@@ -148,11 +148,6 @@ def run_design(args) -> dict:
     return out
 
 
-def _fmt_poly(c) -> str:
-    return " ".join(f"{v:+.6g}" if k == 0 else f"{v:+.6g}*s" if k == 1 else f"{v:+.6g}*s^{k}"
-                    for k, v in enumerate(c))
-
-
 def format_text(result: dict) -> str:
     """A readable summary (worst-case or design)."""
     if "g3" in result:
@@ -166,10 +161,10 @@ def format_text(result: dict) -> str:
         for j, (lo, hi, how) in enumerate(zip(result["lower"], result["upper"],
                                               result["method"], strict=True)):
             lines.append(f"  s^{j}: [{lo:.6g}, {hi:.6g}]  ({how})")
-        lines.append(f"  g3 [{' '.join(result['g3_pattern'])}]: {_fmt_poly(result['g3'])}"
+        lines.append(f"  g3 [{' '.join(result['g3_pattern'])}]: {fmt_poly_ascending(result['g3'])}"
                      f"   Hurwitz: {'yes' if result['hurwitz']['g3'] else 'NO'}")
         for name, c in result["kharitonov"].items():
-            lines.append(f"  {name}: {_fmt_poly(c)}   Hurwitz: "
+            lines.append(f"  {name}: {fmt_poly_ascending(c)}   Hurwitz: "
                          f"{'yes' if result['hurwitz'][name] else 'NO'}")
         lines.append(f"  robustly stable (box of coefficients): "
                      f"{'yes' if result['robustly_stable'] else 'NO'}")

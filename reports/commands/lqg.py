@@ -24,6 +24,8 @@ from reports.commands._common import (
     add_weight_arguments,
     all_pole_plant,
     floats,
+    fmt_poles,
+    fmt_poly,
     negative_values,
 )
 
@@ -84,17 +86,6 @@ def run(args) -> dict:
     return out
 
 
-def _fmt_poly(coeffs) -> str:
-    n = len(coeffs) - 1
-    return " ".join(f"{c:+.6g}*s^{n - i}" if n - i > 1 else
-                    (f"{c:+.6g}*s" if n - i == 1 else f"{c:+.6g}")
-                    for i, c in enumerate(coeffs))
-
-
-def _fmt_poles(poles) -> str:
-    return ", ".join(f"{re:.6g}" if im == 0 else f"{re:.6g}{im:+.6g}j" for re, im in poles)
-
-
 def format_text(result: dict) -> str:
     """A readable summary of an LQG design."""
     vec = ", ".join
@@ -103,12 +94,12 @@ def format_text(result: dict) -> str:
         f"W = {result['w']:g}, V = {result['v']:g})",
         f"  K = [{vec(f'{x:.6g}' for x in result['K'][0])}]",
         f"  L = [{vec(f'{row[0]:.6g}' for row in result['L'])}]^T",
-        f"  compensator H(s) (u = -H y): ({_fmt_poly(result['num'])}) / "
-        f"({_fmt_poly(result['den'])})",
-        f"  compensator poles: {_fmt_poles(result['compensator_poles'])}",
+        f"  compensator H(s) (u = -H y): ({fmt_poly(result['num'])}) / "
+        f"({fmt_poly(result['den'])})",
+        f"  compensator poles: {fmt_poles(result['compensator_poles'])}",
         f"  compensator DC gain: {result['compensator_dc_gain']}",
-        f"  regulator poles: {_fmt_poles(result['regulator_poles'])}",
-        f"  filter poles: {_fmt_poles(result['filter_poles'])}",
-        f"  closed-loop poles: {_fmt_poles(result['closed_loop_poles'])}",
+        f"  regulator poles: {fmt_poles(result['regulator_poles'])}",
+        f"  filter poles: {fmt_poles(result['filter_poles'])}",
+        f"  closed-loop poles: {fmt_poles(result['closed_loop_poles'])}",
     ]
     return "\n".join(lines)

@@ -35,6 +35,7 @@ import sys
 from pathlib import Path
 
 from derive.errors import InputError
+from reports.commands._common import fmt_number as _g
 
 NAME = "plant"
 
@@ -254,14 +255,6 @@ def _report_text(result: dict) -> str:
 
 # --------------------------------------------------------------------------------------------
 # text output
-
-
-def _g(x) -> str:
-    if x is None:
-        return "-"
-    if isinstance(x, str):
-        return x
-    return f"{x:.6g}"
 
 
 def _interval(lo, hi, name) -> str:

@@ -18,7 +18,14 @@ import argparse
 
 from derive.errors import InputError
 from derive.parse import parse_float, parse_plant_floats
-from reports.commands._common import add_json, add_weight_arguments, floats, negative_values
+from reports.commands._common import (
+    add_json,
+    add_weight_arguments,
+    floats,
+    fmt_poles,
+    fmt_poly,
+    negative_values,
+)
 
 NAME = "qrawcp"
 
@@ -85,17 +92,6 @@ def run(args) -> dict:
                   pi=args.pi).to_json()
 
 
-def _fmt_poly(coeffs) -> str:
-    n = len(coeffs) - 1
-    return " ".join(f"{c:+.6g}*s^{n - i}" if n - i > 1 else
-                    (f"{c:+.6g}*s" if n - i == 1 else f"{c:+.6g}")
-                    for i, c in enumerate(coeffs))
-
-
-def _fmt_poles(poles) -> str:
-    return ", ".join(f"{re:.6g}" if im == 0 else f"{re:.6g}{im:+.6g}j" for re, im in poles)
-
-
 def format_text(result: dict) -> str:
     """A readable summary of a QRAWCP design."""
     qdiag = ", ".join(f"{v:g}" for v in result["q"])
@@ -104,9 +100,9 @@ def format_text(result: dict) -> str:
         f"  Kp = {result['Kp']:.6g}   Ki = {result['Ki']:.6g}   Kd = {result['Kd']:.6g}",
         f"  added pole lam = {result['lam']:.6g}",
         f"  LQR gain K = [{', '.join(f'{v:.6g}' for v in result['lqr_gain'])}]",
-        f"  LQR poles: {_fmt_poles(result['lqr_poles'])}",
-        f"  target   : {_fmt_poly(result['target_poly'])}",
-        f"  achieved : {_fmt_poly(result['achieved_poly'])}",
+        f"  LQR poles: {fmt_poles(result['lqr_poles'])}",
+        f"  target   : {fmt_poly(result['target_poly'])}",
+        f"  achieved : {fmt_poly(result['achieved_poly'])}",
         f"  matched powers of s: {result['matched']}",
     ]
     if result["residual"]:
@@ -114,7 +110,7 @@ def format_text(result: dict) -> str:
         lines.append(f"  residual (target - achieved): {res}")
     else:
         lines.append("  residual: none (every coefficient matched)")
-    lines.append(f"  closed-loop poles: {_fmt_poles(result['closed_loop_poles'])}")
+    lines.append(f"  closed-loop poles: {fmt_poles(result['closed_loop_poles'])}")
     lines.append(f"  stable: {'yes' if result['stable'] else 'NO'}")
     if result.get("rule_reason"):
         lines.append(f"  why this rule: {result['rule_reason']}")

@@ -29,6 +29,7 @@ import argparse
 from pathlib import Path
 
 from derive.errors import InputError
+from reports.commands._common import fmt_number as _g
 from reports.commands._common import negative_values
 
 NAME = "sweep"
@@ -202,14 +203,6 @@ def write_figures(res, out: Path) -> list[str]:
 
 # --------------------------------------------------------------------------------------------
 # text output
-
-
-def _g(x) -> str:
-    if x is None:
-        return "-"
-    if isinstance(x, str):
-        return x
-    return f"{x:.6g}"
 
 
 def format_text(result: dict) -> str:

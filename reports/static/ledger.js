@@ -51,6 +51,16 @@
     return parent;
   }
   function small(text, cls) { return text ? el("small", cls || "", text) : null; }
+  function link(cls, text, href, title) {  // a link where there is a target, else plain text
+    var e = el(href ? "a" : "span", cls, text);
+    if (href) { e.href = href; }
+    if (title) { e.title = title; }
+    return e;
+  }
+  /* a status badge linking to its glossary entry on the index (reports/anchors.py) */
+  function badge(cls, text, status) {
+    return link("badge " + cls, text, D.glossary.status[status], "what " + status + " means");
+  }
 
   /* long text: clamped to a few lines, a button opens it (and re-measures the row) */
   function clamped(cell, parts, long) {
@@ -80,6 +90,13 @@
       if (d.sd) { add(box, el("br"), small(d.sd + (d.q ? " · " + d.q : ""), "note")); }
       return box;
     },
+    artifact: function (cell) {  // linked to where its chapter page shows the claim
+      var d = cell.getData(), box = el("div");
+      var where = (D.chapters[d.ch] || "its chapter") + ": " + d.wl;
+      add(box, link("back", d.art, d.w, d.w ? "shown on " + where : ""));
+      if (d.w && d.wl !== d.art) { add(box, el("br"), small("in " + d.wl, "note")); }
+      return box;
+    },
     chapter: function (cell) {  // "ch5" -> "5", titled "Chapter 5"
       var s = el("span", "", String(cell.getValue()).replace(/^ch/, ""));
       s.title = D.chapters[cell.getValue()] || cell.getValue();
@@ -97,21 +114,22 @@
     },
     difference: function (cell) {
       var d = cell.getData();
-      var s = el("span", "band band-" + d.b, d.d || "—");
+      var s = el("span", "diff band-" + d.b, d.d || "—");  // style.css's bands
       s.title = bandLabel(d.b);
       return s;
     },
     verdict: function (cell) {
       var d = cell.getData(), box = el("div");
-      add(box, el("span", "badge " + (D.verdict_classes[d.v] || ""), d.v));
+      add(box, badge(D.verdict_classes[d.v] || "", d.v, d.st));
       if (d.gs !== d.st) {
-        add(box, el("br"), small("group " + d.g + ": ", "note"), el("span", "badge st-" + d.gs, d.gs));
+        add(box, el("br"), small("group " + d.g + ": ", "note"), badge("st-" + d.gs, d.gs, d.gs));
       }
       return box;
     },
     basis: function (cell) {
       var d = cell.getData();
-      return clamped(cell, [d.ba, d.bn ? el("br") : null, small(d.bn, "note")], d.bn.length > 90);
+      var word = link("basis", d.ba, D.glossary.basis[d.ba], "what the basis " + d.ba + " means");
+      return clamped(cell, [word, d.bn ? el("br") : null, small(d.bn, "note")], d.bn.length > 90);
     },
     diagnosis: function (cell) {
       var d = cell.getData();
@@ -153,8 +171,8 @@
     {title: "Claim", field: "id", formatter: fmt.claim, sorter: "alphanum", minWidth: 170,
      widthGrow: 2, cssClass: "wrap"},
     {title: "Ch", field: "ch", formatter: fmt.chapter, sorter: "alphanum", width: 50},
-    {title: "Artifact", field: "art", sorter: "alphanum", minWidth: 84, widthGrow: 0.9,
-     cssClass: "wrap"},
+    {title: "Artifact", field: "art", formatter: fmt.artifact, sorter: "alphanum", minWidth: 84,
+     widthGrow: 0.9, cssClass: "wrap"},
     {title: "Printed", field: "pv", formatter: fmt.printed, sorter: numeric("pv"), minWidth: 96,
      widthGrow: 1, hozAlign: "right", cssClass: "wrap"},
     {title: "Regenerated", field: "rv", formatter: fmt.regenerated, sorter: numeric("rv"),

@@ -42,6 +42,7 @@ import math
 
 import numpy as np
 
+from derive import qrawcp as dq
 from numeric.indices import performance_indices
 from numeric.lqr import canonical_form, lqr
 from numeric.margins import loop_robustness, pid_loop
@@ -549,7 +550,6 @@ def solar_tracker(settings: dict) -> StudyOutput:
 
 def _derivation(dc: dict) -> list[dict]:
     co = dc["coefficients"]
-    fp = dc["printed"].formulas
     rows = [
         ("a4/b1, b2/b1, b3/b1", ", ".join(_fmt(co[k] / co["b1"]) for k in ("a4", "b2", "b3"))),
         ("K_l = [k1, k2, k3] (state order; printed reversed)", ", ".join(map(_fmt, dc["K_l"]))),
@@ -568,17 +568,27 @@ def _derivation(dc: dict) -> list[dict]:
         ("Kp, Ki, Kd (corrected lambda4 + delta)", ", ".join(map(_fmt, dc["gains_corrected"]))),
         ("closed loop stable (corrected)", str(dc["corrected"].stable)),
     ]
-    fc = dc["corrected"].formulas
 
-    def formulas(f: dict) -> dict:
-        names = {"Kp": "K_p", "Ki": "K_i", "Kd": "K_d", "L": "L", "lam": r"\lambda",
-                 "residual_s3": r"\text{residual}_{s^3}"}
+    def formulas(result) -> dict:
+        """The design's formulas (its ``formulas``: LaTeX only, from the generated code's
+        manifest) as formulas with their plain text: the SymPy expressions are those of the same
+        matching (:func:`derive.qrawcp.matching`, cached; checked to give the same LaTeX)."""
+        names = {"Kp": ("K_p", "Kp"), "Ki": ("K_i", "Ki"), "Kd": ("K_d", "Kd"),
+                 "L": ("L", "L"), "lam": (r"\lambda", "λ"),
+                 "residual_s3": (r"\text{residual}_{s^3}", "residual on s^3")}
+        kind, _, _ = result.rule.partition("+")
+        mt = dq.matching(len(result.den) - 1, kind.partition(":")[0],
+                         result.rule.endswith("+pi"), len(result.num) - 1)
+        if mt.latex() != result.formulas:
+            raise RuntimeError(f"the formulas of rule {result.rule!r} are not those of its "
+                               "matching")
+        exprs = {**mt.staged, **{f"residual_s{p}": v for p, v in mt.residual.items()}}
 
-        def name(k: str) -> str:
-            return names.get(k, r"\mathrm{" + k.replace("_", r"\_") + "}")
+        def name(k: str) -> tuple[str, str]:
+            return names.get(k, (r"\mathrm{" + k.replace("_", r"\_") + "}", k))
 
-        return content.ul(*[content.math(tex=f"{name(k)} = {v}", text=f"{k} = {v}")
-                            for k, v in f.items()])
+        return content.ul(*[content.equation(name(k)[1], exprs[k], lhs_tex=name(k)[0])
+                            for k in result.formulas])
 
     return [
         content.p("Plant (3.72) in monic form b0/(s^3 + a2 s^2 + a1 s + a0) with b0 = a4/b1, "
@@ -588,10 +598,10 @@ def _derivation(dc: dict) -> list[dict]:
                   "(3.102) regenerated from the polynomial product (the printed (3.91)-(3.101) "
                   "algebra is garbled)."),
         content.p("As printed (rule value: L = -lambda4 given by (3.95)-(3.96)):"),
-        formulas(fp),
+        formulas(dc["printed"]),
         content.p("Corrected (rule coefficient: L from the s^3 coefficient, lambda = -L + "
                   "delta):"),
-        formulas(fc),
+        formulas(dc["corrected"]),
         content.table(["quantity", "value"], rows),
         content.p("(3.95) as printed has the sign of b2/b1 wrong; the exact s^3 match puts the "
                   "added pole at c2 - b2/b1 = k3 > 0 (right half plane), and delta = 1e4 moves "

@@ -40,7 +40,7 @@ import numpy as np
 
 from numeric import qrawcp, sbl, tuning
 from numeric.adaptive import AdaptiveResult, simulate_adaptive
-from numeric.indices import performance_indices
+from numeric.indices import baseline_share, performance_indices
 from numeric.simulate import PID, closed_loop_tf
 from reports import content
 from reports.study import StudyOutput, decimate, pick, setting, study
@@ -405,18 +405,6 @@ def _figures(out: StudyOutput, ex: str, spec: dict, res: dict) -> None:
                                    "4.4 (not printed).")
     for f in spec["figs"]:
         out.artifact(f, "regenerated")
-
-
-def baseline_share(idx: dict, names: list, q: str = "ISE") -> dict:
-    """Best candidate, fixed sum and adaptive value of index ``q``; ``share`` = the part of the
-    adaptive improvement over the best candidate that the fixed sum already gives."""
-    best = min(idx[n][q] for n in names if idx[n] is not None)
-    fs = None if idx["sum"] is None else idx["sum"][q]
-    ad = None if idx["proposed"] is None else idx["proposed"][q]
-    share = None
-    if fs is not None and ad is not None and best - ad > 0:
-        share = (best - fs) / (best - ad)
-    return {"best": best, "sum": fs, "adaptive": ad, "share": share}
 
 
 def _baseline_section(out: StudyOutput, rows, s: dict) -> None:

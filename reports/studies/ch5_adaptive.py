@@ -5,7 +5,7 @@ Reads like the section:
 
 1. **Candidates** (5.5.2.2): LQR-PID [1] (gains quoted from [1], whose Q, R are not given) and
    SBL-PID [2] (a point picked in the nominal stable regions of Figure 5.22, (5.131)-(5.146)).
-   Both are inputs (``ch5_robust.GAINS``); the study checks the SBL pick against the nominal
+   Both are inputs (``reports.cips_loops.GAINS``); the study checks the SBL pick against the nominal
    regions of :func:`numeric.sbl.is_stabilising` and the coupled loop of each candidate (and of
    their sum) by :func:`numeric.cips.closed_loop_poles`.  The SBL boundary formulas
    (5.137)/(5.138)/(5.145)/(5.146) are re-derived with SymPy from (5.133)/(5.141).
@@ -53,11 +53,11 @@ from numeric.adaptive import (
     band_limited_white_noise,
     simulate_adaptive_cips_designs,
 )
-from numeric.indices import performance_indices
+from numeric.indices import fixed_sum_share, performance_indices
 from numeric.sbl import is_stabilising
 from reports import content
-from reports.studies.ch5_robust import GAIN_NAMES, GAINS, INDICES, TABLE_5_1, pids
-from reports.studies.ch5_robust import approx_coefficients as robust_approx
+from reports.cips_loops import GAIN_NAMES, GAINS, INDICES, TABLE_5_1, pids
+from reports.cips_loops import approx_coefficients as robust_approx
 from reports.study import StudyOutput, decimate, setting, study
 
 CHAPTER = "ch5"
@@ -456,8 +456,7 @@ def baseline_share(runs: dict, c: str, sig: str, q: str) -> dict:
     for v in ("proposed", "guarded"):
         ad = cell(runs, v, c, sig, q)
         out[v] = ad
-        ok = math.isfinite(ad) and best - ad > 0
-        out[f"share/{v}"] = (best - fs) / (best - ad) if ok else None
+        out[f"share/{v}"] = fixed_sum_share(best, fs, ad)
     return out
 
 

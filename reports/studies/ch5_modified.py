@@ -5,9 +5,10 @@ Reads like the section:
 
 1. **Candidates and weights** (5.162), (5.163): two candidate controllers, each a two-loop PID
    (cart and angle), mixed as ``i = w1 u1 + w2 u2`` with ``u_k = C_k2[e_θ] - C_k1[e_x]``:
-   candidate 1 = LQR-PID [1] (5.17), candidate 2 = SBL-PID (5.18) (``ch5_robust.GAINS``).  The
-   printed δ's of (5.163) index the gains ``K_{.kj}`` by candidate k and loop j, so a weight scales
-   *both* loops of its candidate (the thesis's (4.57)), which is what is simulated here.
+   candidate 1 = LQR-PID [1] (5.17), candidate 2 = SBL-PID (5.18)
+   (``reports.cips_loops.GAINS``).  The printed δ's of (5.163) index the gains ``K_{.kj}`` by
+   candidate k and loop j, so a weight scales *both* loops of its candidate (the thesis's
+   (4.57)), which is what is simulated here.
 2. **5.5.3.1, Figure 5.37**: the quintic (5.163) with frozen weights, all six Routh first-column
    entries and ψ (the ``s^1`` entry, (5.165)) as functions of (w1, w2)
    (:mod:`derive.adaptive_stability`, :func:`derive.routh.routh_array`), evaluated on a grid by
@@ -46,9 +47,8 @@ from numeric import adaptive as na
 from numeric import ensemble
 from numeric.cips import closed_loop_poles
 from numeric.indices import performance_indices
-from reports import content
-from reports.studies.ch5_robust import GAINS, pids
-from reports.studies.ch5_robust import SETTINGS as ROBUST_SETTINGS
+from reports import cips_loops, content
+from reports.cips_loops import GAINS, pids
 from reports.study import StudyOutput, decimate, setting, study
 
 CHAPTER = "ch5"
@@ -69,8 +69,8 @@ POLICIES = {"modified": "Proposed (modified) adaptive logic", "existing": "Exist
 UNBOUNDED = 10.0
 
 SETTINGS = {
-    "gravity": ROBUST_SETTINGS["gravity"],
-    "actuator_gain": ROBUST_SETTINGS["actuator_gain"],
+    "gravity": cips_loops.GRAVITY,
+    "actuator_gain": cips_loops.ACTUATOR_GAIN,
     "candidates": setting(
         {"w1": "LQR PID [1] (5.17)", "w2": "SBL PID (5.18)", "scope": "both loops"},
         "(5.163) indexes the gains K_{.kj} by candidate k and loop j; 5.5.2.4 gives w1 to "
@@ -83,10 +83,10 @@ SETTINGS = {
         "the thesis varies w1, w2 over [0, 1]; the ψ lines extend to 2 to show the guard box; "
         "the stability map is on [0, 1]^2 with step 0.005 (w = 0 excluded where δ4 = 0)"),
     "psi_pid": setting("ideal PID Kp + Ki/s + Kd s", "(5.163) is the ideal-PID quintic"),
-    "horizon": ROBUST_SETTINGS["horizon"],
+    "horizon": cips_loops.HORIZON,
     "dt": setting(1e-3, "ERRATA: one weight update per 1 ms sample"),
-    "theta0": ROBUST_SETTINGS["theta0"],
-    "derivative_filter": ROBUST_SETTINGS["derivative_filter"],
+    "theta0": cips_loops.THETA0,
+    "derivative_filter": cips_loops.DERIVATIVE_FILTER,
     "modified": setting(
         {"alpha": 0.1, "median_window": 5, "flat_eps": 0.9, "damping": 0.9,
          "clip": [0.5, 1.5], "eps": 1e-6},

@@ -34,10 +34,8 @@ import scipy.optimize
 import sympy
 
 from derive import simo
-from numeric import cips
-from numeric.qrawcp import solve_simo
-from reports import content
-from reports.studies import ch5_robust as robust
+from numeric import cips, cips_qrawcp
+from reports import cips_loops, content
 from reports.study import StudyOutput, setting, study
 
 CHAPTER = "ch5"
@@ -45,8 +43,8 @@ CHAPTER = "ch5"
 #: (5.178) Kd1, Kd2 "assumed the same as computed by LQR-PID in [1]".
 KD = (2.254, 10.0)
 #: (5.179) the cited LQR-PID [1] gains, with Kp1 = 43.3 (ERRATA: 44.3 is a typo; (5.17) prints
-#: 43.3).  Input: the cited design.
-LQR_PID = (43.3, 33.796, 2.254, 120.9, 247.43, 10.0)
+#: 43.3).  Input: the cited design, the one copy of (5.17) (:data:`reports.cips_loops.GAINS`).
+LQR_PID = cips_loops.GAINS["LQR"]
 #: (5.178) the printed proposed gains (used only to show where they put the closed-loop poles
 #: and to simulate the printed design beside the regenerated one).
 PRINTED_PROPOSED = (124.8050, 100.7733, 2.254, 325.9798, 782.5889, 10.0)
@@ -54,7 +52,7 @@ GAIN_NAMES = ("Kp1", "Ki1", "Kd1", "Kp2", "Ki2", "Kd2")
 MULTIPLE = 6.0
 
 SETTINGS = {
-    "gravity": robust.SETTINGS["gravity"],
+    "gravity": cips_loops.GRAVITY,
     "model": setting("exact coefficient set",
                      "ERRATA: 5.5.4 and [1] use the exact set b1 = 15 sigma/psi, "
                      "b2 = 15 m l/psi, a2 = m g l (Mc+m)/psi"),
@@ -81,8 +79,8 @@ SETTINGS = {
 
 def coefficients() -> dict:
     """Nominal exact coefficients (Appendix A): b1, b2, a2."""
-    p = robust.TABLE_5_1
-    c = cips.coefficients(robust.params_of(p["M"], p["m"], p["l"], p["J"]), set="exact")
+    p = cips_loops.TABLE_5_1
+    c = cips.coefficients(cips_loops.params_of(p["M"], p["m"], p["l"], p["J"]), set="exact")
     return {k: float(c[k]) for k in ("b1", "b2", "a2")}
 
 
@@ -119,11 +117,9 @@ def char_poly(c: dict, gains) -> np.ndarray:
 
 
 def lqr_quartic(c: dict) -> tuple[np.ndarray, np.ndarray]:
-    """(5.171): the LQR closed-loop quartic ``[1, p1, p2, p3, p4]`` and its poles, from
-    :func:`numeric.qrawcp.solve_simo`'s LQR (any pole: the LQR does not depend on it)."""
-    res = solve_simo((0.0, 0.0), (-c["a2"], 0.0), -c["b1"], c["b2"], -1.0, kd2=KD[1])
-    poles = np.array([complex(*p) for p in res.lqr_poles])
-    return np.real(np.poly(poles)), poles
+    """(5.171): the LQR closed-loop quartic ``[1, p1, p2, p3, p4]`` and its poles
+    (:func:`numeric.cips_qrawcp.lqr_quartic`, Q = I, R = 1)."""
+    return cips_qrawcp.lqr_quartic(c, KD[1])
 
 
 def printed_design(c: dict, p: np.ndarray) -> dict:
@@ -149,14 +145,14 @@ def corrected_design(c: dict, p: np.ndarray) -> dict:
     b1, b2, a2 = c["b1"], c["b2"], c["a2"]
     kd1, kd2 = KD
     _, p1, p2, p3, p4 = p
-    L = b2 * kd2 - b1 * kd1 - p1
-    res = solve_simo((0.0, 0.0), (-a2, 0.0), -b1, b2, -L, kd2=kd2)
+    design = cips_qrawcp.corrected_design(c, p, kd1, kd2)
+    L = -design["lam5"]
     k2, k3, k4, k5 = p2 + p1 * L, p3 + p2 * L, p4 + p3 * L, p4 * L
     kp1 = k4 / (a2 * b1)
     ki1 = k5 / (a2 * b1)
     closed = (kp1, ki1, kd1, (k2 + a2 + b1 * kp1) / b2, (k3 - a2 * b1 * kd1 + b1 * ki1) / b2,
               kd2)
-    g = res.gains  # [kp1, ki1, kd1, kp2, ki2, kd2] in the SIMO sign convention (b1 -> -b1)
+    g = design["gains"]  # [kp1, ki1, kd1, kp2, ki2, kd2], SIMO sign convention (b1 -> -b1)
     return {"lam5": -L, "gains": tuple(g), "closed_form": closed,
             "poles": np.roots(char_poly(c, g))}
 
@@ -213,7 +209,7 @@ def figure_5_42_sims(gains: dict, s: dict) -> dict:
         N = None if sc == "ideal" else sim["N"]
         runs = [{"gains": gains[d], "case": "nominal", "N": N} for d in DESIGNS]
         kw = {"output_noise": {"theta": _noise(s["noise"]["value"])}} if sc == "noise" else {}
-        res = robust.simulate(runs, t, model="linearised", set="exact", damping=False,
+        res = cips_loops.simulate(runs, t, model="linearised", set="exact", damping=False,
                               theta0=sim["theta0"], **kw)
         for d, r in zip(DESIGNS, res, strict=True):
             out[(d, sc)] = r
@@ -228,7 +224,7 @@ def _panels(sims: dict, sc: str, T: float, letters: str) -> list[dict]:
                                            strict=True):
         series = []
         for d in DESIGNS:
-            t, y = robust._decimated(sims[(d, sc)]["t"], sims[(d, sc)][sig])
+            t, y = cips_loops.decimated(sims[(d, sc)]["t"], sims[(d, sc)][sig])
             series.append({"label": DESIGN_LABELS[d], "x": t, "y": y,
                            "style": {"corrected": "-", "printed": "-.", "LQR": "--"}[d]})
         panels.append({"title": f"({letter}) {what}, {SCENARIOS[sc]}", "xlabel": "t (s)",

@@ -40,46 +40,46 @@ import functools
 import numpy as np
 import sympy
 
+from derive import codegen
 from derive import kharitonov as dk
-from numeric import cips
+from numeric import cips_intervals
 from numeric import kharitonov as nk
 from numeric.indices import performance_indices
 from numeric.kharitonov import IntervalPlant, box_check, combined_polynomials, loop_intervals
 from numeric.sbl import AffineLoop, common_stable_region, stable_region
-from numeric.simulate import PID
 from reports import content
-from reports.study import StudyOutput, decimate, setting, study
+from reports.cips_loops import (
+    ACTUATOR_GAIN,
+    DERIVATIVE_FILTER,
+    GAIN_NAMES,
+    GAINS,
+    GRAVITY,
+    HORIZON,
+    INDICES,
+    TABLE_5_1,
+    THETA0,
+    approx_coefficients,
+    decimated,
+    simulate,
+)
+from reports.study import StudyOutput, setting, study
 
 CHAPTER = "ch5"
 
 # --- inputs stated by the thesis -----------------------------------------------------------
 
-#: Table 5.1 as the models use it: numeric.cips.table_5_1 with its recorded g = 9.81 (printed
-#: 9.8; ERRATA: 9.81 reproduces every printed coefficient) and ka = 15 -- the one copy of the
-#: data (Table 5.5's nominal column echoes it).
-_PARAMS = cips.table_5_1(g=cips.PARAMETER_SETTINGS["g"]["value"],
-                         ka=cips.PARAMETER_SETTINGS["ka"]["value"])
-TABLE_5_1 = {"M": _PARAMS.Mc, "m": _PARAMS.m, "l": _PARAMS.l, "J": _PARAMS.J, "g": _PARAMS.g,
-             "ka": _PARAMS.ka}
+# Table 5.1, the candidate PIDs (5.17)/(5.18) and the loop: reports.cips_loops (shared by the
+# Chapter 5 studies).
 
 #: Table 5.5 rows: key -> (label, Table 5.1 key, unit).
 TABLE_5_5_ROWS = {"M": ("Cart mass (M)", "M", "kg"), "m": ("Pendulum mass (m)", "m", "kg"),
                   "L": ("Pendulum length (L)", "l", "m")}
 
-#: (5.17) LQR-PID [1] and (5.18) SBL-PID (the proposed PID of 5.5.1): (Kp1, Ki1, Kd1, Kp2, Ki2,
-#: Kd2).  Inputs: the cited design and the trial-and-error choice of 5.5.1.3.
-GAINS = {
-    "LQR": (43.3, 33.796, 2.254, 120.9, 247.43, 10.0),
-    "SBL": (6.9964, 0.2, 5.0, 50.3294, 5.0, 10.0),
-}
-GAIN_NAMES = ("Kp1", "Ki1", "Kd1", "Kp2", "Ki2", "Kd2")
 CONTROLLERS = ("LQR", "SBL")
 LABELS = {"LQR": "LQR PID [1]", "SBL": "proposed (SBL) PID"}
 CASES = ("nominal", "min", "max")
 CASE_LABELS = {"nominal": "Nominal values", "min": "Min δ", "max": "Max δ"}
-INDICES = ("ISE", "IAE", "ITSE", "ITAE")
-BOUND_NAMES = ("x1", "y1", "x2", "y2", "x3", "y3")
-MAX_POINTS = 1500
+BOUND_NAMES = cips_intervals.BOUND_NAMES
 
 #: Table 5.6 rows in print order: (cart K_x^i, angle K_theta^j), equations (5.115)-(5.130).
 PAIRS = [(i, j) for i in range(1, 5) for j in range(1, 5)]
@@ -87,9 +87,8 @@ PAIRS = [(i, j) for i in range(1, 5) for j in range(1, 5)]
 # --- unstated settings (recorded) -----------------------------------------------------------
 
 SETTINGS = {
-    "gravity": setting(9.81, "ERRATA: g = 9.81 reproduces the printed coefficients (Table 5.1 "
-                             "prints 9.8)"),
-    "actuator_gain": setting(15.0, "(5.112): alpha = 15 multiplies b1 and b2, not a3"),
+    "gravity": GRAVITY,
+    "actuator_gain": ACTUATOR_GAIN,
     "perturbation": setting(
         0.2, "Table 5.5 and the text: +-20 % of M, m, L (the printed delta_m = 0.040 kg is a typo "
              "for 0.046: the printed range [0.184, 0.276] is +-0.046)"),
@@ -108,15 +107,13 @@ SETTINGS = {
         "exact linear (numeric.cips 'linearised', exact set, no friction)",
         "ERRATA: Tables 5.7, 5.8 regenerate with the exact linear plant (b1 = 15 sigma/psi, "
         "b2 = 15 m l/psi, a2 = m g l (Mc+m)/psi, x'' = b1 u + (m^2 l^2 g/psi) theta)"),
-    "horizon": setting(10.0, "ERRATA: the indices regenerate with a 10 s horizon (not printed)"),
+    "horizon": HORIZON,
     "dt": setting(1e-3, "fixed step of the simulation grid; exact (matrix-exponential) "
                         "discretisation of the linear loop"),
     "dt_nonlinear": setting(2e-3, "fixed RK4 step of the nonlinear model (numeric.cips); 1 ms "
                                   "and 0.5 ms change the indices by < 1e-5 relative"),
-    "derivative_filter": setting(
-        {"N": 100.0, "on": "measurement", "initial": "filter state = y(0): no derivative kick"},
-        "ERRATA: N = 100 without derivative kick; not printed"),
-    "theta0": setting(0.1, "5.5.1.5: 'initial condition is considered as theta = 0.1 rad'"),
+    "derivative_filter": DERIVATIVE_FILTER,
+    "theta0": THETA0,
     "cases": setting(
         {"min": "M, m, L, J all -20 %", "max": "M, m, L, J all +20 %"},
         "'Min delta' / 'Max delta' of Tables 5.7-5.10: every parameter at its bound together "
@@ -148,22 +145,14 @@ def table_5_5(frac: float, p: dict = TABLE_5_1) -> dict:
 def interval_bounds(frac: float, frac_J: float, p: dict = TABLE_5_1) -> dict:
     """(5.79), (5.82): ``x1, y1`` (b1), ``x2, y2`` (b2), ``x3, y3`` (a3), **without** the actuator
     gain, every parameter occurrence bounded on its own as printed."""
-    M, m, L, J, g = p["M"], p["m"], p["l"], p["J"], p["g"]
-    dM, dm, dL, dJ = frac * M, frac * m, frac * L, frac_J * J
-    return {
-        "x1": 1.0 / ((M + dM) + (m + dm)),
-        "y1": 1.0 / ((M - dM) + (m - dm)),
-        "x2": (m - dm) * (L - dL) / (((J + dJ) + (m + dm) * (L + dL) ** 2) * ((M + dM) + (m + dm))),
-        "y2": (m + dm) * (L + dL) / (((J - dJ) + (m - dm) * (L - dL) ** 2) * ((M - dM) + (m - dm))),
-        "x3": (m - dm) * g * (L - dL) / ((J + dJ) + (m + dm) * (L + dL) ** 2),
-        "y3": (m + dm) * g * (L + dL) / ((J - dJ) + (m - dm) * (L - dL) ** 2),
-    }
+    return cips_intervals.interval_bounds(p["M"], p["m"], p["l"], p["J"], p["g"], frac, frac_J)
 
 
 def scaled_bounds(frac: float, frac_J: float, ka: float = TABLE_5_1["ka"]) -> dict:
     """(5.112): the bounds with the actuator gain on ``b1``, ``b2`` (``x1, y1, x2, y2``)."""
-    b = interval_bounds(frac, frac_J)
-    return {k: (ka * v if k in ("x1", "y1", "x2", "y2") else v) for k, v in b.items()}
+    p = TABLE_5_1
+    return cips_intervals.interval_bounds(p["M"], p["m"], p["l"], p["J"], p["g"], frac, frac_J,
+                                          ka=ka)
 
 
 # --- Kharitonov polynomials and the 16 combinations -------------------------------------------
@@ -229,29 +218,19 @@ def sbl_loops(bounds: dict, loop: str, kd: float) -> list[AffineLoop]:
 # --- the true two-loop characteristic polynomial over the parameter box ----------------------
 
 
-def params_of(M, m, L, J) -> cips.Params:
-    """A :class:`numeric.cips.Params` with Table 5.1's other values (g = 9.81, ka = 15)."""
-    return cips.table_5_1(g=TABLE_5_1["g"], ka=TABLE_5_1["ka"]).replace(Mc=M, m=m, l=L, J=J)
-
-
-def approx_coefficients(M, m, L, J):
-    """(5.66), (5.70)-(5.71): the approximated set ``b1, b2, a3`` (alpha on b1, b2) from
-    :func:`numeric.cips.coefficients`; arrays in, arrays out."""
-    M, m, L, J = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (M, m, L, J)))
-    plist = [params_of(*v) for v in zip(M.ravel(), m.ravel(), L.ravel(), J.ravel(), strict=True)]
-    c = cips.coefficients(plist if len(plist) > 1 else plist[0], set="approximated")
-    return tuple(np.reshape(c[k], M.shape) for k in ("b1", "b2", "a2"))
-
-
 @functools.cache
 def _true_poly_function():
     """``1 - P1 C1 + P2 C2 = 0`` with ``P1 = b1/s^2``, ``P2 = b2/(s^2 - a3)`` from
-    :func:`derive.kharitonov.true_combination`, lambdified over ``b1, b2, a3`` and the gains."""
+    :func:`derive.kharitonov.true_combination`, generated code over ``b1, b2, a3`` and the gains."""
     b1, b2, a3 = sympy.symbols("b1 b2 a3", positive=True)
     g = sympy.symbols("Kp1 Ki1 Kd1 Kp2 Ki2 Kd2", real=True)
     P = dk.true_combination([b1], [0, 0, 1], [b2], [-a3, 0, 1], (g[0], g[1], g[2]),
                             (g[3], g[4], g[5]))
-    return sympy.lambdify((b1, b2, a3, *g), P.all_coeffs(), "numpy")
+    coeffs = {f"c{k}": c for k, c in enumerate(P.all_coeffs())}
+    fn = codegen.generate("cips_true_polynomial", coeffs, (b1, b2, a3, *g),
+                          doc="Coefficients (highest first) of 1 - P1 C1 + P2 C2 (5.16).",
+                          cse=False)
+    return lambda *x: list(fn(*x).values())
 
 
 def true_polynomial(params: dict, gains) -> np.ndarray:
@@ -300,11 +279,6 @@ def _ring_series(polygons, label: str) -> list[dict]:
     return out
 
 
-def _decimated(x, y, n: int = MAX_POINTS):
-    xs, ys = decimate(x, y, n)
-    return np.asarray(xs), np.asarray(ys)
-
-
 def kharitonov_sbl(bounds: dict, loop: str, resolution: int = 121) -> dict:
     """Common stable region of the four Kharitonov SBL polynomials of one loop (Figs 5.14/5.15)
     and whether the chosen gains (5.18) lie in it and in each loop's own region."""
@@ -325,7 +299,7 @@ def _sbl_panel(res: dict, loop: str, title: str) -> dict:
     series = _ring_series(reg.polygons, "common stable region (all four)")
     for lp, b in zip(res["loops"], reg.boundaries, strict=True):
         ok = np.isfinite(b["kp"]) & np.isfinite(b["ki"])
-        x, y = _decimated(b["kp"][ok], b["ki"][ok])
+        x, y = decimated(b["kp"][ok], b["ki"][ok])
         series.append({"label": lp.label, "x": x, "y": y, "style": "-"})
     series.append({"label": f"chosen (5.18): Kp{n} = {res['point'][0]}, Ki{n} = {res['point'][1]}",
                    "x": [res["point"][0]], "y": [res["point"][1]], "style": ">"})
@@ -350,15 +324,6 @@ def nominal_sbl() -> dict:
 # --- simulations (Tables 5.7-5.11, Figures 5.16-5.19, 5.21) -----------------------------------
 
 
-def case_params(case: str, frac: float = 0.2, frac_J: float = 0.2) -> dict:
-    """Parameter set of a simulation case: nominal, every parameter at -frac ('min') or +frac
-    ('max') together (J with them)."""
-    s = {"nominal": 0.0, "min": -1.0, "max": 1.0}[case]
-    p = TABLE_5_1
-    return {"M": p["M"] * (1 + s * frac), "m": p["m"] * (1 + s * frac),
-            "l": p["l"] * (1 + s * frac), "J": p["J"] * (1 + s * frac_J)}
-
-
 def indices_of(t, x, th) -> dict:
     """ISE, IAE, ITSE, ITAE (2.32) of the regulation errors ``-x``, ``-theta``."""
     return {"x": performance_indices(t, -np.asarray(x)),
@@ -372,7 +337,7 @@ def _sim_panels(sims: dict, keys: list, labels: dict, T: float) -> list[dict]:
                                ("u", "u (V)", "(c) control effort")):
         series = []
         for k in keys:
-            t, y = _decimated(sims[k]["t"], sims[k][sig])
+            t, y = decimated(sims[k]["t"], sims[k][sig])
             series.append({"label": labels[k], "x": t, "y": y,
                            "style": "--" if k[0] == "LQR" else "-"})
         panels.append({"title": title, "xlabel": "t (s)", "ylabel": ylabel, "series": series,
@@ -440,29 +405,6 @@ def _kharitonov_table(kh: dict) -> list[list]:
             rows.append([f"{sym}^{name[1]}", *[{"value": float(v)} for v in c[:3]],
                          {"value": float(c[3])} if len(c) > 3 else ""])
     return rows
-
-
-def pids(gains, N: float | None) -> tuple[PID, PID]:
-    """``C1`` (cart) and ``C2`` (angle) of (5.15), derivative on the measurement."""
-    return (PID(*gains[:3], N=N, derivative="measurement"),
-            PID(*gains[3:], N=N, derivative="measurement"))
-
-
-def simulate(runs: list[dict], t: np.ndarray, **kw) -> list[dict]:
-    """One batched :func:`numeric.cips.simulate_two_loop` call for ``runs`` (each ``{"gains",
-    "case", "N", "input_gain", "input_delay"}``); returns ``{"t", "x", "theta", "u"}`` per run."""
-    C1, C2, P, gain, delay = [], [], [], [], []
-    for r in runs:
-        c1, c2 = pids(r["gains"], r["N"])
-        C1.append(c1)
-        C2.append(c2)
-        cp = case_params(r["case"])
-        P.append(params_of(cp["M"], cp["m"], cp["l"], cp["J"]))
-        gain.append(r.get("input_gain", 1.0))
-        delay.append(r.get("input_delay", 0.0))
-    res = cips.simulate_two_loop(C1, C2, t, params=P, input_gain=gain, input_delay=delay, **kw)
-    return [{"t": res.t, "x": res.x[b], "theta": res.theta[b], "u": res.u[b]}
-            for b in range(len(runs))]
 
 
 def _grid(s: dict, horizon: float | None = None, step: str = "dt") -> np.ndarray:
@@ -565,13 +507,13 @@ def perturbed_cips(s: dict) -> StudyOutput:
     cart_series = []
     for kd, style in ((5.0, "-"), (4.0, "--")):
         reg = nom["cart"][kd]
-        x, y = _decimated(reg.kp, reg.ki)
+        x, y = decimated(reg.kp, reg.ki)
         cart_series.append({"label": f"SBL, Kd1 = {kd:g} (ω in [0, 5])", "x": x, "y": y,
                             "style": style})
     cart_series = _ring_series(nom["cart"][5.0].polygons, "stable region, Kd1 = 5") + cart_series
     cart_series.append({"label": "chosen Kp1 = 6.9964, Ki1 = 0.2", "x": [GAINS["SBL"][0]],
                         "y": [GAINS["SBL"][1]], "style": "+"})
-    ax, ay = _decimated(nom["angle"].kp, nom["angle"].ki)
+    ax, ay = decimated(nom["angle"].kp, nom["angle"].ki)
     angle_series = _ring_series(nom["angle"].polygons, "stable region, Kd2 = 10") + [
         {"label": "SBL, Kd2 = 10 (ω in [0, 1])", "x": ax, "y": ay, "style": "-"},
         {"label": "chosen Kp2 = 50.3294, Ki2 = 5", "x": [GAINS["SBL"][3]],

@@ -27,7 +27,7 @@ Reads like the section:
 
 6. **Case 3** (two areas, Figure 6.20): :func:`numeric.adaptive.simulate_adaptive_lfc` on the
    two-area non-reheat system (B = 0.425, the tie line read as 2 pi T12 = 0.545 as in
-   ``ch6_qrawcp.TIE_COEFFICIENT``): area i's control ``U_i = w1 u_1,i + w2 u_2,i``, ``u_n,i =
+   ``numeric.lfc.TWO_AREA_T12_READ``): area i's control ``U_i = w1 u_1,i + w2 u_2,i``, ``u_n,i =
    C_n[-ACE_i]`` with C1 = Anwar & Pan [59], C2 = Padhan & Majhi [208] in both areas, global
    weights, the cost (6.37) summed over both areas' Δf (our reading, see
    :func:`numeric.adaptive.simulate_adaptive_mimo`); the load enters exactly through the
@@ -46,12 +46,10 @@ import numpy as np
 from derive.adaptive import thesis_law
 from numeric import lfc
 from numeric.adaptive import simulate_adaptive, simulate_adaptive_lfc
-from numeric.indices import performance_indices
+from numeric.indices import baseline_share, performance_indices
 from numeric.lfc_comparison import METHODS, comparison_gains
 from numeric.simulate import PID
 from reports import content
-from reports.studies.ch4 import baseline_share
-from reports.studies.ch6_qrawcp import TIE_COEFFICIENT
 from reports.study import StudyOutput, decimate, pick, setting, study
 
 CHAPTER = "ch6"
@@ -82,7 +80,7 @@ SETTINGS = {
                                                   "linearity: Δf = y_U + Δf_d"),
     "alpha_sensitivity": setting(100.0, "one larger learning rate shown beside alpha = 1 "
                                         "(alpha = 1e4 diverges)"),
-    "case3": setting({"B": 0.425, "T12": TIE_COEFFICIENT, "load": 0.01, "t_load": 1.0,
+    "case3": setting({"B": 0.425, "T12": lfc.TWO_AREA_T12_READ, "load": 0.01, "t_load": 1.0,
                       "feedback": "ace", "derivative": "ideal"},
                      "Case 3 (two areas): Note 2's B = 0.425 and 0.545 read as 2 pi T12 (the "
                      "setting of ch6_qrawcp's two-area case, reused); a 0.01 p.u. step in area 1 "

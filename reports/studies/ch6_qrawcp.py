@@ -82,8 +82,8 @@ TABLES = {
 TWO_AREA_METHODS = (PROPOSED, "tan", "anwar_pan")
 
 #: Two-area tie line: the printed 0.545 read as the coefficient 2 pi T12 of (6.6) (see the
-#: setting ``two_area``).
-TIE_COEFFICIENT = 0.545 / (2.0 * np.pi)
+#: setting ``two_area``); one home, :data:`numeric.lfc.TWO_AREA_T12_READ`.
+TIE_COEFFICIENT = lfc.TWO_AREA_T12_READ
 
 GRC = {"rate": 0.1 / 60.0, "where": "turbine"}
 #: Case 3 load steps (p.u. MW) in areas 1 and 2 and their times (s), as simulated.
@@ -125,7 +125,7 @@ SETTINGS = {
                           "the comparison controllers' gains are not printed: fitted to the "
                           "nominal columns of Tables 6.4 (case 1(a)) and 6.5 (case 2(a)) by "
                           "numeric.lfc_comparison, labelled inferred"),
-    "two_area": setting({"B": 0.425, "T12": 0.545 / (2 * np.pi),
+    "two_area": setting({"B": 0.425, "T12": lfc.TWO_AREA_T12_READ,
                          "loads": list(TWO_AREA_LOADS), "t_load": list(TWO_AREA_LOAD_TIMES)},
                         "Note 2 values (ERRATA two-area conflict: Case 3's 4.2 and 0.35 are the "
                         "reheat T_R and c); 0.545 read as 2 pi T12 (our assumption: with "
