@@ -65,6 +65,7 @@ INFRASTRUCTURE = {
     "derive.checks": "this registry",
     "derive.codegen": "code generation from SymPy formulas",
     "derive.errors": "the error types",
+    "derive.inputs": "the loader of the thesis input tables (data, derive/data/inputs.toml)",
     "derive.parse": "the restricted parser of user input",
     "derive.plaintext": "a printer of formulas as plain text",
     "derive.plantfile": "the expressions of a user's plant file (parsing and checks)",

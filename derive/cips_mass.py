@@ -43,6 +43,7 @@ from functools import cache
 
 import sympy as sp
 
+from derive import inputs
 from derive.checks import not_derivation, study, verified_by
 from derive.errors import InputError
 
@@ -61,17 +62,14 @@ MODELS = ("approx", "exact", "printed")
 #: Table 5.1 (Section 5.4's values) with g = 9.81 and the actuator gain ka = 15 (ERRATA: 9.81
 #: reproduces the printed coefficients although Table 5.1 prints 9.8; ka = 15 multiplies b1, b2).
 NOMINAL = {
-    "Mc": sp.Rational("2.4"),
-    "m": sp.Rational("0.23"),
-    "l": sp.Rational("0.4"),
-    "J": sp.Rational("0.099"),
+    **{k: sp.Rational(inputs.values("table_5_1")[k]) for k in ("Mc", "m", "l", "J")},
     "g": sp.Rational("9.81"),
     "ka": sp.Integer(15),
 }
 
 #: (5.17): the LQR-PID of [1]; (5.18): the SBL-PID of [57, 166] (Kp1, Ki1, Kd1, Kp2, Ki2, Kd2).
-GAINS_LQR = ("43.3", "33.796", "2.254", "120.9", "247.43", "10")
-GAINS_SBL = ("6.9964", "0.2", "5", "50.3294", "5", "10")
+GAINS_LQR = tuple(inputs.values("gains_5_17"))
+GAINS_SBL = tuple(inputs.values("gains_5_18"))
 
 
 @not_derivation("converts a number to an exact Rational")

@@ -82,6 +82,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
+from derive import inputs
 from derive.errors import InputError
 from derive.models import cips as dcips
 from numeric.simulate import PID, expm
@@ -104,8 +105,7 @@ __all__ = [
 ]
 
 #: Table 5.1 as printed (F is the force range +-20 N).
-TABLE_5_1 = {"Mc": 2.4, "m": 0.23, "l": 0.4, "g": 9.8, "F_max": 20.0, "b": 0.055,
-             "J": 0.099, "d": 0.005}
+TABLE_5_1 = {k: float(v) for k, v in inputs.values("table_5_1").items()}
 
 PARAMETER_SETTINGS = {
     "g": {"value": 9.81, "reason": "g = 9.81 reproduces the printed b1, b2, a2 (Table 5.1 "

@@ -88,6 +88,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from derive import inputs
 from derive.errors import InputError
 from numeric.nonlinear import backlash, backlash_describing_tf, rate_limiter
 from numeric.simulate import PID, expm
@@ -253,8 +254,11 @@ class MultiArea:
         return MultiArea(tuple(areas), self.ties)
 
 
-def newengland_area(H, D, T_G, T_T, R=0.05, B=None) -> AreaParams:
-    """An area of (6.33): ``G_P = 1/(2 H s + D)``; ``B = D + 1/R`` unless given (Case 4)."""
+def newengland_area(H, D, T_G, T_T, R=None, B=None) -> AreaParams:
+    """An area of (6.33): ``G_P = 1/(2 H s + D)``; ``B = D + 1/R`` unless given; ``R`` defaults
+    to Case 4's 0.05."""
+    if R is None:
+        R = float(inputs.values("lfc_case_4")["R"])
     D = finite(D, "D")
     R = finite(R, "R")
     return AreaParams(T_G=T_G, T_T=T_T, R=R, H=H, D=D, B=D + 1.0 / R if B is None else B)
@@ -287,16 +291,21 @@ def nominal(model: str):
       (T = 0.2 p.u./rad on the lines 1-2, 2-3 and the equivalent 1-3 line) is our assumption.
     """
     model = _model(model)
-    case1 = AreaParams(K_P=120.0, T_P=20.0, T_G=0.08, T_T=0.3, R=2.4)
+    case1 = AreaParams(**_floats("lfc_case_1"))
     if model == "nonreheat":
         return case1
     if model == "reheat":
-        return case1.replace(T_R=4.2, c=0.35)
+        return case1.replace(**_floats("lfc_reheat_centre"))
     if model == "two_area":
         a = case1.replace(B=0.425)
         return MultiArea((a, a), ((0, 1, TWO_AREA_T12_PRINTED),))
-    table_6_7 = ((35.8, 10.0, 0.15, 0.3), (26.4, 8.0, 0.1, 0.3), (34.5, 14.0, 0.1, 0.3))
+    table_6_7 = [[float(v) for v in row] for row in inputs.values("table_6_7").values()]
     return MultiArea(tuple(newengland_area(*row) for row in table_6_7), NEWENGLAND_TIES)
+
+
+def _floats(name: str) -> dict[str, float]:
+    """A thesis input table of :mod:`derive.inputs` as floats."""
+    return {k: float(v) for k, v in inputs.values(name).items()}
 
 
 def _model(model) -> str:

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 import sympy
 
+from derive import inputs
 from derive import worst_case as dw
 from derive.errors import InputError
 from numeric import kharitonov as nk
@@ -50,14 +51,21 @@ __all__ = [
     "worst_case",
 ]
 
+def _floats(name: str) -> dict[str, float]:
+    return {k: float(v) for k, v in inputs.values(name).items()}
+
+
+_CASE_1 = _floats("lfc_case_1")
+_G3 = [float(v) for v in inputs.values("table_6_7")["G3"]]
 THESIS_NOMINAL = MappingProxyType({
-    # Case 1 (6.4.1.1) and Note 2: K_P = 120, T_P = 20, T_T = 0.3, T_G = 0.08, R = 2.4;
-    # reheat T_R = 4.2, c = 0.35 (the centre of Case 2's box [0.175, 0.525]).
-    "nonreheat": MappingProxyType({"K_P": 120.0, "T_P": 20.0, "T_G": 0.08, "T_T": 0.3, "R": 2.4}),
-    "reheat": MappingProxyType({"K_P": 120.0, "T_P": 20.0, "T_G": 0.08, "T_T": 0.3,
-                                "T_R": 4.2, "c": 0.35, "R": 2.4}),
-    # Table 6.7 row G_3 (area 1) and Case 4: R = 0.05.
-    "newengland": MappingProxyType({"H": 35.8, "D": 10.0, "T_G": 0.15, "T_T": 0.3, "R": 0.05}),
+    # Case 1 (6.4.1.1) and Note 2 (derive/data/inputs.toml); reheat T_R, c at the centres of
+    # Case 2's intervals (c: the centre of [0.175, 0.525]).
+    "nonreheat": MappingProxyType(_CASE_1),
+    "reheat": MappingProxyType({**{k: _CASE_1[k] for k in ("K_P", "T_P", "T_G", "T_T")},
+                                **_floats("lfc_reheat_centre"), "R": _CASE_1["R"]}),
+    # Table 6.7 row G_3 (area 1) and Case 4's R.
+    "newengland": MappingProxyType({**dict(zip(("H", "D", "T_G", "T_T"), _G3, strict=True)),
+                                    **_floats("lfc_case_4")}),
 })
 """Thesis values used for parameters a box does not vary (and as the ±50 % centre)."""
 

@@ -54,3 +54,24 @@ def test_every_declared_dependency_is_pinned_within_its_range():
 def test_the_pin_parser_reads_a_lock_line():
     assert pins("numpy==2.4.6\n    # via scipy\nfoo-bar==1.0 ; python_version<'4'\n") == {
         "numpy": "2.4.6", "foo-bar": "1.0"}
+
+
+#: the import names pidkit installs (the design card's folders; docs/architecture.md, "Import
+#: names")
+TOP_LEVEL = ("derive", "numeric", "reports", "gui")
+
+
+def test_no_other_distribution_installs_our_import_names():
+    """The top-level names stay the design card's folders; a second distribution that installs
+    one of them into the same environment would shadow or be shadowed by pidkit's: detect it."""
+    from importlib.metadata import packages_distributions
+
+    owners = packages_distributions()
+    clashes = {n: owners[n] for n in TOP_LEVEL if set(owners.get(n, ["pidkit"])) != {"pidkit"}}
+    assert not clashes, f"other distributions install pidkit's import names: {clashes}"
+    import derive
+    import numeric
+    import reports
+
+    for module in (derive, numeric, reports):
+        assert Path(module.__file__).resolve().parent.parent == ROOT, module.__file__

@@ -47,6 +47,7 @@ import math
 import numpy as np
 import sympy
 
+from derive import sbl as dsbl
 from numeric import cips, ensemble
 from numeric.adaptive import (
     AdaptiveResult,
@@ -168,17 +169,21 @@ def summed_gains(w=(1.0, 1.0)) -> tuple:
 
 @functools.cache
 def sbl_formulas() -> dict:
-    """(5.137), (5.138), (5.145), (5.146) re-derived: real and imaginary parts of (5.133) and
-    (5.141) at ``s = jω`` solved for ``(Ki, Kp)`` (SymPy); values are ``str`` of the solutions."""
+    """(5.137), (5.138), (5.145), (5.146) re-derived: the SBL boundary of (5.133) (cart loop
+    ``b1/s^2``) and (5.141) (angle loop ``b2/(s^2 - a3)``) by :func:`derive.sbl.boundary_functions`
+    (real and imaginary parts of the loop polynomial at ``s = jω`` solved for ``(Ki, Kp)``), in
+    the names of the section; values are ``str`` of the solutions."""
     w, b1, b2, a3 = sympy.symbols("w b1 b2 a3", positive=True)
-    kp1, ki1, kd1, kp2, ki2, kd2 = sympy.symbols("Kp1 Ki1 Kd1 Kp2 Ki2 Kd2", real=True)
-    s = sympy.I * w
-    c1 = sympy.expand(s**3 + b1 * kd1 * s**2 + b1 * kp1 * s + b1 * ki1)                # (5.133)
-    c2 = sympy.expand(s**3 + b2 * kd2 * s**2 + (b2 * kp2 - a3) * s + b2 * ki2)         # (5.141)
-    r1 = sympy.solve([sympy.re(c1), sympy.im(c1)], [ki1, kp1], dict=True)[0]
-    r2 = sympy.solve([sympy.re(c2), sympy.im(c2)], [ki2, kp2], dict=True)[0]
-    return {"Eq5.137/Ki1": str(r1[ki1]), "Eq5.138/Kp1": str(r1[kp1]),
-            "Eq5.145/Ki2": str(r2[ki2]), "Eq5.146/Kp2": str(r2[kp2])}
+    out = {}
+    for loop, (num, den), kd in (("1", ([b1], [1, 0, 0]), "Kd1"),
+                                 ("2", ([b2], [1, 0, -a3]), "Kd2")):
+        names = {dsbl.Kd: sympy.Symbol(kd, real=True), dsbl.w: w}
+        b = dsbl.boundary_functions(num, den)
+        ki, kp = (str(b[k].subs(names)) for k in ("Ki", "Kp"))
+        eq_ki, eq_kp = ("5.137", "5.138") if loop == "1" else ("5.145", "5.146")
+        out[f"Eq{eq_ki}/Ki{loop}"] = ki
+        out[f"Eq{eq_kp}/Kp{loop}"] = kp
+    return out
 
 
 def max_real_part(gains, input_gain: float = 1.0) -> float:
