@@ -515,6 +515,14 @@ class GuiView:
 
     # -------------------------------------------------------------------- runs/plots
     def _on_runs(self, *_):
+        """The runs changed: redraw their lines.  On the server the Bokeh models are changed on
+        the next tick of the event loop, under the document lock (``pn.state.execute(...,
+        schedule=True)``): a Run click can arrive while Panel processes the player's frame
+        events without the lock, and adding renderers there fails in Bokeh ("_pending_writes
+        should be non-None ..."); without a server session it runs at once."""
+        pn.state.execute(self._update_runs, schedule=True)
+
+    def _update_runs(self):
         m = self.model
         runs = [r for r in m.runs if r.system == m.system]
         ids = {r.id for r in runs}
