@@ -167,19 +167,11 @@ def test_generated_vs_sympy(benchmark, capsys):
 
 
 def _loops(B: int = 64):
-    """64 plants of orders 2..4 (as bench_simulate's batch) with a filtered PID each."""
-    rng = np.random.default_rng(0)
-    plants, pids = [], []
-    for i in range(B):
-        k = i % 3
-        if k == 0:
-            plants.append(([1.0, 1.0], [1.0, 3.0, 2.0 + rng.random()]))
-        elif k == 1:
-            plants.append(([1.0], [1.0, 2.0 + rng.random(), 1.0 + rng.random(), 0.5]))
-        else:
-            plants.append(([2.0], [1.0, 4.0, 6.0 + rng.random(), 4.0, 1.0]))
-        pids.append(PID(1.0 + 0.2 * rng.random(), 0.5, 0.5, N=20.0))
-    return plants, pids
+    """bench_simulate's 64 plants of orders 2..4, with a filtered PID each."""
+    from bench_simulate import _plants
+
+    rng = np.random.default_rng(1)
+    return _plants(B), [PID(1.0 + 0.2 * rng.random(), 0.5, 0.5, N=20.0) for _ in range(B)]
 
 
 def test_simulate_vs_forced_response(benchmark, capsys):

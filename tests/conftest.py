@@ -224,3 +224,23 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.xdist_group("browser"))
         elif _own_module_fixture(item, module):
             item.add_marker(pytest.mark.xdist_group(f"module:{module}"))
+
+
+def _project_dirs(folder: Path, claims: dict[str, str]) -> tuple[Path, Path]:
+    """``(claims folder, source root)`` of a fake project under ``folder``: the claims files
+    ``{name: text}`` and a one-file ``derive/`` (the sources a build fingerprints)."""
+    claims_dir = folder / "claims"
+    claims_dir.mkdir()
+    for name, text in claims.items():
+        (claims_dir / name).write_text(text, encoding="utf-8")
+    root = folder / "src"
+    (root / "derive").mkdir(parents=True)
+    (root / "derive" / "a.py").write_text("x = 1\n", encoding="utf-8")
+    return claims_dir, root
+
+
+@_fixture(scope="session")
+def project_dirs():
+    """:func:`_project_dirs`: the claims and source folders of the pipeline tests' fake
+    projects."""
+    return _project_dirs

@@ -70,14 +70,9 @@ def study_b(settings):
 
 
 @pytest.fixture
-def project(tmp_path, monkeypatch):
+def project(tmp_path, monkeypatch, project_dirs):
     monkeypatch.delenv("PIDKIT_GEN_DIR", raising=False)
-    claims = tmp_path / "claims"
-    claims.mkdir()
-    (claims / "ch7.toml").write_text(CLAIMS, encoding="utf-8")
-    root = tmp_path / "src"
-    (root / "derive").mkdir(parents=True)
-    (root / "derive" / "a.py").write_text("x = 1\n", encoding="utf-8")
+    claims, root = project_dirs(tmp_path, {"ch7.toml": CLAIMS})
     reg = {"ch7": [StudySpec("ch7", "a", "7.1 A", study_a, {}, __name__),
                    StudySpec("ch7", "b", "7.2 B", study_b, {}, __name__)]}
     CALLS.clear()

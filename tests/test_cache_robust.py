@@ -71,13 +71,8 @@ def study_c(settings):
 
 
 @pytest.fixture
-def project(tmp_path):
-    claims = tmp_path / "claims"
-    claims.mkdir()
-    (claims / "ch7.toml").write_text(CLAIMS, encoding="utf-8")
-    root = tmp_path / "src"
-    (root / "derive").mkdir(parents=True)
-    (root / "derive" / "a.py").write_text("x = 1\n", encoding="utf-8")
+def project(tmp_path, project_dirs):
+    claims, root = project_dirs(tmp_path, {"ch7.toml": CLAIMS})
     reg = {"ch7": [StudySpec("ch7", n, f"7.{i} Study {n}", f, {}, __name__)
                    for i, (n, f) in enumerate((("a", study_a), ("b", study_b), ("c", study_c)))]}
     return {"registry": reg, "claims_dir": claims, "catalogue": CATALOGUE, "root": root,

@@ -189,15 +189,10 @@ def fixture_study(settings):
 
 
 @pytest.fixture(scope="module")
-def fixture_report(tmp_path_factory) -> Path:
+def fixture_report(tmp_path_factory, project_dirs) -> Path:
     """A one-chapter report of :func:`fixture_study` (about a second)."""
     tmp = tmp_path_factory.mktemp("browser-fixture")
-    claims = tmp / "claims"
-    claims.mkdir()
-    (claims / "ch9.toml").write_text(FIXTURE_CLAIMS, encoding="utf-8")
-    root = tmp / "src"
-    (root / "derive").mkdir(parents=True)
-    (root / "derive" / "a.py").write_text("x = 1\n", encoding="utf-8")
+    claims, root = project_dirs(tmp, {"ch9.toml": FIXTURE_CLAIMS})
     spec = StudySpec("ch9", "fixture", "9.1 Formulas as Chapters 5 and 6 make them",
                      fixture_study, {}, __name__)
     result = pipeline.build(registry={"ch9": [spec]}, claims_dir=claims,

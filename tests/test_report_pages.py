@@ -130,14 +130,9 @@ def study(settings):
 
 
 @pytest.fixture(scope="module")
-def project(tmp_path_factory):
+def project(tmp_path_factory, project_dirs):
     tmp = tmp_path_factory.mktemp("pages")
-    claims = tmp / "claims"
-    claims.mkdir()
-    (claims / "ch7.toml").write_text(CH7, encoding="utf-8")
-    root = tmp / "src"
-    (root / "derive").mkdir(parents=True)
-    (root / "derive" / "a.py").write_text("x = 1\n", encoding="utf-8")
+    claims, root = project_dirs(tmp, {"ch7.toml": CH7})
     spec = StudySpec("ch7", "pages", "7.1 The study", study, {}, __name__)
     kw = {"registry": {"ch7": [spec]}, "claims_dir": claims, "catalogue": CATALOGUE,
           "root": root, "out": tmp / "build"}

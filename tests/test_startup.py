@@ -388,13 +388,8 @@ def _registry(gain: float = 2.0) -> dict:
 
 
 @pytest.fixture
-def project(tmp_path):
-    claims = tmp_path / "claims"
-    claims.mkdir()
-    (claims / "ch7.toml").write_text(CLAIMS, encoding="utf-8")
-    root = tmp_path / "src"
-    (root / "derive").mkdir(parents=True)
-    (root / "derive" / "a.py").write_text("x = 1\n", encoding="utf-8")
+def project(tmp_path, project_dirs):
+    claims, root = project_dirs(tmp_path, {"ch7.toml": CLAIMS})
     return {"registry": _registry(), "claims_dir": claims, "catalogue": CATALOGUE, "root": root,
             "out": tmp_path / "build"}
 
