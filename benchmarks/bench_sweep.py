@@ -155,7 +155,7 @@ def test_generated_vs_sympy(benchmark, capsys):
     f = _generated(pe)[0]
     args = [float(one[k][0]) if k in one else float(v) for k, v in pf.nominal_values().items()]
     raw = f(*args, *gains)
-    np.testing.assert_allclose([raw[f"loop{k}"] for k in range(len(exprs))],
+    np.testing.assert_allclose([raw["loop"][..., 0, k] for k in range(len(exprs))],
                                sympy_loop(1)[0], rtol=1e-12)
     raw_one = _best(lambda: f(*args, *gains), 1000)
     sympy_one = _best(lambda: sympy_loop(1), 5)

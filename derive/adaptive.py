@@ -58,7 +58,20 @@ SIGNALS = ("y", "i")
 
 @not_derivation("names the k-th derivative of a signal as a symbol")
 def sig(name: str, k: int) -> sympy.Symbol:
-    """The ``k``-th time derivative of signal ``name`` as a plain symbol (``sig('y', 2)``)."""
+    """The ``k``-th time derivative of signal ``name`` as a plain symbol (``sig('y', 2)``).
+
+    Parameters
+    ----------
+    name : str
+        The signal's name.
+    k : int
+        The order of the derivative.
+
+    Examples
+    --------
+    >>> sig("y", 2)
+    y2
+    """
     return sympy.Symbol(f"{name}{k}")
 
 
@@ -75,7 +88,20 @@ def _i(k: int) -> sympy.Symbol:
     equations=("4.8",),
 )
 def time_derivative(expr: sympy.Expr, signals: Sequence[str] = SIGNALS) -> sympy.Expr:
-    """``d/dt expr`` for an expression in signal symbols ``name{k}`` (others constant)."""
+    """``d/dt expr`` for an expression in signal symbols ``name{k}`` (others constant).
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        An expression in the signal symbols.
+    signals : sequence of str, optional
+        The signal names whose symbols are time-varying.
+
+    Examples
+    --------
+    >>> time_derivative(sig("y", 0) * sig("i", 1))
+    i1*y1 + i2*y0
+    """
     out = sympy.Integer(0)
     for s in expr.free_symbols:
         m = _SIGNAL.match(s.name)
@@ -89,7 +115,20 @@ def time_derivative(expr: sympy.Expr, signals: Sequence[str] = SIGNALS) -> sympy
     equations=("4.6",),
 )
 def plant_residual(a: Sequence[Any], b: Sequence[Any], y: str = "y", i: str = "i") -> sympy.Expr:
-    """``a(D) y - b(D) i`` (4.6), coefficients low power first (``a[k]`` multiplies ``y^(k)``)."""
+    """``a(D) y - b(D) i`` (4.6), coefficients low power first (``a[k]`` multiplies ``y^(k)``).
+
+    Parameters
+    ----------
+    a, b : sequence
+        The plant's coefficients, low power first.
+    y, i : str, optional
+        The names of the output and input signals.
+
+    Examples
+    --------
+    >>> plant_residual([2, 1], [3])
+    -3*i0 + 2*y0 + y1
+    """
     return (sympy.Add(*(c * sig(y, k) for k, c in enumerate(a)))
             - sympy.Add(*(c * sig(i, k) for k, c in enumerate(b))))
 
@@ -100,7 +139,24 @@ def plant_residual(a: Sequence[Any], b: Sequence[Any], y: str = "y", i: str = "i
 )
 def trajectory_substitution(a: Sequence[Any], b: Sequence[Any], upto: int, y: str = "y",
                             i: str = "i", signals: Sequence[str] = SIGNALS) -> dict:
-    """``{y^(k): expression in y0..y_{q-1}, i0, ...}`` for ``q <= k <= upto`` from (4.6)."""
+    """``{y^(k): expression in y0..y_{q-1}, i0, ...}`` for ``q <= k <= upto`` from (4.6).
+
+    Parameters
+    ----------
+    a, b : sequence
+        The plant's coefficients, low power first.
+    upto : int
+        The highest derivative order eliminated.
+    y, i : str, optional
+        The names of the output and input signals.
+    signals : sequence of str, optional
+        The signal names whose symbols are time-varying.
+
+    Examples
+    --------
+    >>> trajectory_substitution([2, 1], [3], 2)
+    {y1: 3*i0 - 2*y0, y2: -6*i0 + 3*i1 + 4*y0}
+    """
     q = len(a) - 1
     yq = sympy.solve(plant_residual(a, b, y, i), sig(y, q))[0]
     subs = {sig(y, q): yq}
@@ -123,7 +179,26 @@ def _max_index(expr: sympy.Expr, name: str) -> int:
 )
 def on_trajectory(expr: sympy.Expr, a: Sequence[Any], b: Sequence[Any], y: str = "y",
                   i: str = "i", signals: Sequence[str] = SIGNALS) -> sympy.Expr:
-    """``expr`` with every ``y^(k)``, ``k >= q``, eliminated by the plant equation; cancelled."""
+    """``expr`` with every ``y^(k)``, ``k >= q``, eliminated by the plant equation; cancelled.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        An expression in the signal symbols.
+    a, b : sequence
+        The plant's coefficients, low power first (``a[k]`` multiplies ``y^(k)``).
+    y, i : str, optional
+        The names of the output and input signals.
+    signals : sequence of str, optional
+        The signal names whose symbols are time-varying.
+
+    Examples
+    --------
+    On the trajectories of ``y' + 2 y = 3 i``:
+
+    >>> on_trajectory(sig("y", 1), [2, 1], [3])
+    3*i0 - 2*y0
+    """
     subs = trajectory_substitution(a, b, max(_max_index(expr, y), len(a) - 1), y, i, signals)
     return sympy.cancel(sympy.together(expr.xreplace(subs)))
 
@@ -174,7 +249,13 @@ class AdaptiveLaw:
         return self.b[0]
 
     def along(self, expr: sympy.Expr) -> sympy.Expr:
-        """``expr`` on the plant's trajectories (:func:`on_trajectory`)."""
+        """``expr`` on the plant's trajectories (:func:`on_trajectory`).
+
+        Parameters
+        ----------
+        expr : sympy.Expr
+            An expression in the signal symbols (``y0``, ``y1``, ..., ``i0``, ...).
+        """
         return on_trajectory(expr, self.a, self.b)
 
     @property
@@ -266,6 +347,33 @@ def law(num: Sequence[Any] | str | Any, den: Sequence[Any] | str | None = None, 
 
     Raises :class:`InputError` for an improper plant, a constant denominator, a zero numerator,
     or ``b0 = 0`` (a zero at ``s = 0``: (4.13) is then ``0/0`` on every trajectory).
+
+    Parameters
+    ----------
+    num : sequence, str or plant object
+        The numerator ``b(s)`` (coefficients highest power first, or text), or one plant object
+        (then ``den`` is left out).
+    den : sequence or str, optional
+        The denominator ``a(s)``.
+    reference : sympy.Expr, optional
+        The reference signal ``r`` of the instantaneous error ``e_inst = r - y``.
+    printed : dict, optional
+        ``{label: printed expression}``: the thesis's printed forms, each judged in
+        ``compare()``.
+    checks : sequence of callable, optional
+        Extra checks ``check(law) -> Verdict`` that ``compare()`` adds to its verdicts.
+
+    Returns
+    -------
+    AdaptiveLaw
+
+    Examples
+    --------
+    For ``1/(s + 1)`` the update law reduces to the ratio-of-rates rule:
+
+    >>> result = law("1", "s + 1")
+    >>> result.ratio_rule
+    u_n*y1*(-r + y0)/i1
     """
     if den is None:
         if isinstance(num, (str, bytes, list, tuple)):
@@ -314,7 +422,13 @@ def _strip(c: tuple) -> tuple:
 @lru_cache(maxsize=16)
 def law_general(q: int, m: int) -> AdaptiveLaw:
     """(4.8)-(4.14) for the general plant (4.3) with symbols ``a0..aq``, ``b0..bm``, with the
-    printed (4.12)-(4.14) attached (``printed`` and their verdicts in ``compare()``)."""
+    printed (4.12)-(4.14) attached (``printed`` and their verdicts in ``compare()``).
+
+    Parameters
+    ----------
+    q, m : int
+        The degrees of the denominator ``a`` and the numerator ``b`` of (4.3).
+    """
     if not (1 <= q and 0 <= m <= q):
         raise InputError(f"need 1 <= q and 0 <= m <= q, got q={q}, m={m}")
     a = sympy.symbols(f"a0:{q + 1}")
@@ -492,6 +606,8 @@ class CartPendulumLaw:
     _checks: tuple
 
     def compare(self) -> list[Verdict]:
+        """The verdicts of the printed cart-pendulum laws (5.147)-(5.161) against the derived
+        ones."""
         return [c() for c in self._checks]
 
 
@@ -562,7 +678,13 @@ _THESIS = {
 @cache
 def thesis_law(name: str):
     """One of the thesis's four laws: ``flexible-arm`` (4.15)/(4.35), ``dc-servo``
-    (4.37)/(4.53), ``cart-pendulum`` (5.147)-(5.161), ``lfc`` (6.34)-(6.39)."""
+    (4.37)/(4.53), ``cart-pendulum`` (5.147)-(5.161), ``lfc`` (6.34)-(6.39).
+
+    Parameters
+    ----------
+    name : str
+        ``"flexible-arm"``, ``"dc-servo"``, ``"cart-pendulum"`` or ``"lfc"``.
+    """
     try:
         return _THESIS[name]()
     except KeyError:

@@ -101,7 +101,22 @@ def _table_coefficients(set_: str) -> tuple:
 )
 def plant_coefficients(plant=None) -> dict:
     """``{"b1", "b2", "a2"}``: symbols (``None``), Table 5.1 (``"exact"``/``"approximated"``:
-    g = 9.81, ka = 15, :func:`derive.models.cips.coefficients`) or given numbers (exact)."""
+    g = 9.81, ka = 15, :func:`derive.models.cips.coefficients`) or given numbers (exact).
+
+    Parameters
+    ----------
+    plant : None, str or dict, optional
+        ``None`` (symbols), ``"exact"`` or ``"approximated"`` (Table 5.1), or ``{"b1", "b2",
+        "a2"}`` numbers.
+
+    Examples
+    --------
+    >>> plant_coefficients({"b1": 0.5, "b2": 2, "a2": 3})
+    {'b1': 1/2, 'b2': 2, 'a2': 3}
+
+    ``"exact"`` gives Table 5.1's ``{'b1': 67900/11623, 'b2': 46000/11623, 'a2':
+    1978023/290575}`` (a Lagrange derivation of several seconds: not run here).
+    """
     if plant is None:
         return {"b1": B1, "b2": B2, "a2": A2}
     if isinstance(plant, str):
@@ -124,7 +139,16 @@ def _pid(Kp, Ki, Kd):
 )
 def characteristic_polynomial(gains=None, plant=None) -> sp.Poly:
     """(5.163): numerator of ``1 - P1 (w1 C_11 + w2 C_21) + P2 (w1 C_12 + w2 C_22)`` times
-    ``s^3 (s^2 - a2)`` (monic, degree 5, coefficients polynomial in w1, w2)."""
+    ``s^3 (s^2 - a2)`` (monic, degree 5, coefficients polynomial in w1, w2).
+
+    Parameters
+    ----------
+    gains : dict, optional
+        ``{1: (Kp1, Ki1, Kd1, Kp2, Ki2, Kd2), 2: (...)}``: the two candidate designs' gains of
+        the two loops (:func:`gain_symbols` when ``None``).
+    plant : None, str or dict, optional
+        The plant coefficients (:func:`plant_coefficients`).
+    """
     G = _gains(gains)
     p = plant_coefficients(plant)
     b1, b2, a2 = p["b1"], p["b2"], p["a2"]
@@ -136,7 +160,21 @@ def characteristic_polynomial(gains=None, plant=None) -> sp.Poly:
 
 @not_derivation("reads the coefficients of a monic quintic (the deltas of (5.163))")
 def deltas(poly: sp.Poly) -> dict:
-    """``{"delta4": .., ..., "delta0": ..}`` of a monic quintic (5.163)."""
+    """``{"delta4": .., ..., "delta0": ..}`` of a monic quintic (5.163).
+
+    Parameters
+    ----------
+    poly : sympy.Poly
+        A monic polynomial of degree 5.
+
+    Examples
+    --------
+    The ``s^4`` coefficient of (5.163) for ``b1 = 1, b2 = 2``:
+
+    >>> d = deltas(characteristic_polynomial(plant={"b1": 1, "b2": 2, "a2": 3}))
+    >>> d["delta4"]
+    -K_d11*w1 + 2*K_d12*w1 - K_d21*w2 + 2*K_d22*w2
+    """
     c = poly.all_coeffs()
     if len(c) != 6 or sp.simplify(c[0] - 1) != 0:
         raise InputError("expected a monic quintic")
@@ -183,7 +221,13 @@ def compare_printed() -> dict:
 def printed_routh(d: dict) -> dict:
     """(5.164)-(5.166) as printed, from the δ's ``d``: ``γ1 = (δ4 δ3 - δ2)/δ4``,
     ``γ2 = (δ4 δ1 - δ0)/δ4``, ``β1 = (γ1 δ2 - δ4 γ2)/γ1``, ``ψ = (β1 γ2 - γ1 δ0)/β1`` (5.165),
-    ``psi_numerator = β1 γ2 - γ1 δ0`` (5.166), ``s0 = ψ δ0/ψ``."""
+    ``psi_numerator = β1 γ2 - γ1 δ0`` (5.166), ``s0 = ψ δ0/ψ``.
+
+    Parameters
+    ----------
+    d : dict
+        The δ's (:func:`deltas`).
+    """
     d4, d3, d2, d1, d0 = (d[n] for n in DELTA_NAMES)
     g1 = (d4 * d3 - d2) / d4
     g2 = (d4 * d1 - d0) / d4
@@ -201,7 +245,15 @@ def printed_routh(d: dict) -> dict:
 def first_column(gains=None, plant=None) -> list:
     """All six first-column entries of the Routh array of (5.163) (``s^5`` first) by
     :func:`derive.routh.routh_array`, rational functions of w1, w2 (and of the other symbols
-    left free)."""
+    left free).
+
+    Parameters
+    ----------
+    gains : dict, optional
+        The two candidates' gains (:func:`characteristic_polynomial`).
+    plant : None, str or dict, optional
+        The plant coefficients (:func:`plant_coefficients`).
+    """
     arr = routh_array(characteristic_polynomial(gains, plant).all_coeffs(), s=S)
     if not arr.regular:  # pragma: no cover - symbolic w1, w2 never make a pivot identically 0
         raise InputError("the Routh array of (5.163) needed a special rule")
@@ -214,7 +266,15 @@ def first_column(gains=None, plant=None) -> list:
     equations=("5.164",),
 )
 def psi(gains=None, plant=None):
-    """ψ(w1, w2) as derived: the ``s^1`` first-column entry of (5.164)."""
+    """ψ(w1, w2) as derived: the ``s^1`` first-column entry of (5.164).
+
+    Parameters
+    ----------
+    gains : dict, optional
+        The two candidates' gains (:func:`characteristic_polynomial`).
+    plant : None, str or dict, optional
+        The plant coefficients (:func:`plant_coefficients`).
+    """
     return first_column(gains, plant)[4]
 
 
@@ -223,7 +283,15 @@ def psi(gains=None, plant=None):
     "test_psi_printed_equals_derived_s1_entry shows it equals the derived psi"
 )
 def psi_printed(gains=None, plant=None):
-    """ψ(w1, w2) from the printed formulas (5.164)-(5.165) and the printed δ's (5.163)."""
+    """ψ(w1, w2) from the printed formulas (5.164)-(5.165) and the printed δ's (5.163).
+
+    Parameters
+    ----------
+    gains : dict, optional
+        The two candidates' gains (:func:`characteristic_polynomial`).
+    plant : None, str or dict, optional
+        The plant coefficients (:func:`plant_coefficients`).
+    """
     G = _gains(gains)
     p = plant_coefficients(plant)
     sub = {B1: p["b1"], B2: p["b2"], A2: p["a2"]}
@@ -253,7 +321,15 @@ class StabilityMap:
 )
 def stability_map(gains, plant="exact") -> StabilityMap:
     """(5.163)-(5.166) for numeric gains and plant: the polynomial, the δ's, all six Routh
-    first-column entries, ψ derived and as printed, and the printed (5.166) numerator."""
+    first-column entries, ψ derived and as printed, and the printed (5.166) numerator.
+
+    Parameters
+    ----------
+    gains : dict
+        The two candidates' numeric gains (:func:`characteristic_polynomial`).
+    plant : str or dict, optional
+        The plant coefficients (:func:`plant_coefficients`).
+    """
     poly = characteristic_polynomial(gains, plant)
     col = first_column(gains, plant)
     d = deltas(poly)

@@ -22,7 +22,9 @@ The decorators return the function itself (no wrapper): behaviour, signature, do
 speed are unchanged; declaring costs one dictionary entry at import.  This module imports the
 standard library only (no SymPy), so importing it costs nothing.  :func:`registry` lists the
 declarations (for the report's "Derivations and their checks" page); it imports the derivation
-modules, so SymPy.
+modules, so SymPy.  A build also runs *quick checks* of some derivations itself
+(``reports/quick_checks.py``, keyed by ``module.function``: they need numpy and python-control,
+which ``derive/`` may not import) and the page shows their last result.
 """
 
 from __future__ import annotations
@@ -93,7 +95,34 @@ class Study:
 
 def study(study_id: str, compares: str) -> Study:
     """A study check for :func:`verified_by`: ``study("ch5/robust", "the Kharitonov verdicts
-    against the roots on a grid of the box")``."""
+    against the roots on a grid of the box")``.
+
+    Parameters
+    ----------
+    study_id : str
+        The study id as the report registers it, ``<chapter>/<name>``
+        (:data:`STUDY_ID_PATTERN`).
+    compares : str
+        What the study compares, one line (not blank; stripped).
+
+    Returns
+    -------
+    Study
+
+    Raises
+    ------
+    ValueError
+        On a malformed id or a blank ``compares``.
+
+    Examples
+    --------
+    >>> study("ch5/robust", "  the verdicts against the roots  ")
+    Study(id='ch5/robust', compares='the verdicts against the roots')
+    >>> study("robust", "x")
+    Traceback (most recent call last):
+    ...
+    ValueError: study id 'robust' is not <chapter>/<name>
+    """
     if not STUDY_ID_PATTERN.match(study_id):
         raise ValueError(f"study id {study_id!r} is not <chapter>/<name>")
     if not compares.strip():
@@ -117,7 +146,36 @@ def _declare(func: Callable, entry: dict) -> Callable:
 def verified_by(*checks: str | Study, equations: tuple[str, ...] = ()) -> Callable:
     """Declare the numeric checks of a derivation: test node ids (``"tests/test_x.py::test_y"``;
     a parametrised test by its base name) and/or :func:`study` checks; ``equations`` the thesis
-    equation numbers it implements.  Returns the function unchanged."""
+    equation numbers it implements.  Returns the function unchanged.
+
+    Parameters
+    ----------
+    *checks : str or Study
+        At least one: pytest node ids (:data:`TEST_ID_PATTERN`) and/or :func:`study` checks.
+    equations : tuple of str, optional
+        The thesis equation numbers the derivation implements (:data:`EQUATION_PATTERN`).
+
+    Returns
+    -------
+    callable
+        The decorator; it records the declaration and returns the function itself.
+
+    Raises
+    ------
+    ValueError
+        With no check, on a check that is neither kind, or a malformed equation number.
+
+    Examples
+    --------
+    >>> from derive import routh
+    >>> entry = declaration(routh.test_function)      # declared with verified_by
+    >>> entry["equations"], entry["checks"]
+    (['5.26'], [{'kind': 'test', 'id': 'tests/test_routh.py::test_k_family_third_order'}])
+    >>> verified_by("a prose note")
+    Traceback (most recent call last):
+    ...
+    ValueError: 'a prose note' is neither a test node id nor a study check
+    """
     if not checks:
         raise ValueError("verified_by needs at least one check")
     items = []
@@ -137,7 +195,28 @@ def verified_by(*checks: str | Study, equations: tuple[str, ...] = ()) -> Callab
 
 def not_derivation(reason: str) -> Callable:
     """Declare a public function a helper or accessor, not a derivation (``reason`` says why).
-    Returns the function unchanged."""
+    Returns the function unchanged.
+
+    Parameters
+    ----------
+    reason : str
+        Why the function is not a derivation (not blank).
+
+    Returns
+    -------
+    callable
+        The decorator; it records the declaration and returns the function itself.
+
+    Examples
+    --------
+    >>> from derive import cips_mass
+    >>> declaration(cips_mass.exact)["status"]        # declared with not_derivation
+    'not a derivation'
+    >>> not_derivation(" ")
+    Traceback (most recent call last):
+    ...
+    ValueError: not_derivation needs a reason
+    """
     if not reason.strip():
         raise ValueError("not_derivation needs a reason")
     entry = {"status": "not a derivation", "equations": [], "checks": [], "reason": reason}
@@ -146,7 +225,27 @@ def not_derivation(reason: str) -> Callable:
 
 def unchecked(reason: str, *, equations: tuple[str, ...] = ()) -> Callable:
     """Declare a derivation that has no numeric check yet (``reason`` says why).  Returns the
-    function unchanged."""
+    function unchanged.
+
+    Parameters
+    ----------
+    reason : str
+        Why there is no numeric check yet (not blank).
+    equations : tuple of str, optional
+        The thesis equation numbers the derivation implements (not validated here).
+
+    Returns
+    -------
+    callable
+        The decorator; it records the declaration and returns the function itself.
+
+    Examples
+    --------
+    >>> unchecked("")
+    Traceback (most recent call last):
+    ...
+    ValueError: unchecked needs a reason
+    """
     if not reason.strip():
         raise ValueError("unchecked needs a reason")
     entry = {"status": "unchecked", "equations": list(equations), "checks": [], "reason": reason}
@@ -154,7 +253,26 @@ def unchecked(reason: str, *, equations: tuple[str, ...] = ()) -> Callable:
 
 
 def declaration(func: Callable) -> dict | None:
-    """The declaration of ``func`` (a copy), or ``None``."""
+    """The declaration of ``func`` (a copy), or ``None``.
+
+    Parameters
+    ----------
+    func : callable
+        A function (or ``functools`` wrapper), looked up by module and name.
+
+    Returns
+    -------
+    dict or None
+        ``{"status", "equations", "checks", "reason"}``; a copy, so editing it changes nothing.
+
+    Examples
+    --------
+    >>> from derive import routh
+    >>> declaration(routh.root_counts)["status"]
+    'checked'
+    >>> declaration(len) is None
+    True
+    """
     entry = _DECLARATIONS.get(_name(func))
     if entry is None:
         return None
@@ -164,7 +282,24 @@ def declaration(func: Callable) -> dict | None:
 
 def public_functions(module) -> list[str]:
     """The public functions of ``module``: the names of its ``__all__`` (else its names without
-    a leading underscore) that are functions defined in it (classes and constants left out)."""
+    a leading underscore) that are functions defined in it (classes and constants left out).
+
+    Parameters
+    ----------
+    module : module
+        The module to list.
+
+    Returns
+    -------
+    list of str
+        The names, sorted.
+
+    Examples
+    --------
+    >>> import derive.checks
+    >>> public_functions(derive.checks)[:3]
+    ['declaration', 'missing', 'not_derivation']
+    """
     names = getattr(module, "__all__", None)
     if names is None:
         names = [n for n in vars(module) if not n.startswith("_")]
@@ -179,7 +314,24 @@ def public_functions(module) -> list[str]:
 
 
 def missing(module) -> list[str]:
-    """The public functions of ``module`` that carry no declaration."""
+    """The public functions of ``module`` that carry no declaration.
+
+    Parameters
+    ----------
+    module : module
+        The module to check (a derivation module of :data:`MODULES`).
+
+    Returns
+    -------
+    list of str
+        The undeclared public functions' names, sorted.
+
+    Examples
+    --------
+    >>> import derive.routh
+    >>> missing(derive.routh)
+    []
+    """
     return [n for n in public_functions(module) if declaration(getattr(module, n)) is None]
 
 

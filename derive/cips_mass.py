@@ -74,7 +74,20 @@ GAINS_SBL = tuple(inputs.values("gains_5_18"))
 
 @not_derivation("converts a number to an exact Rational")
 def exact(x, what: str = "value") -> sp.Rational:
-    """A float/int/str/SymPy number as an exact Rational (floats through their shortest repr)."""
+    """A float/int/str/SymPy number as an exact Rational (floats through their shortest repr).
+
+    Parameters
+    ----------
+    x : float, int, str or sympy.Number
+        The value.
+    what : str, optional
+        The name of the input in error messages.
+
+    Examples
+    --------
+    >>> exact(0.1)
+    1/10
+    """
     if isinstance(x, sp.Basic):
         if not x.is_number:
             raise InputError(f"{what} must be a number, not {x}")
@@ -132,7 +145,18 @@ class LoopPolynomial:
         return sp.Poly(self.expr, s)
 
     def at(self, mass) -> list[sp.Rational]:
-        """Coefficients (highest power first) at the total cart mass ``mass``."""
+        """Coefficients (highest power first) at the total cart mass ``mass``.
+
+        Parameters
+        ----------
+        mass : number
+            The total cart mass ``M_c`` (kg).
+
+        Examples
+        --------
+        >>> loop_polynomial(GAINS_SBL).at(2.4)[:2]
+        [263/100, 18075/679]
+        """
         m = exact(mass, what="Mc")
         return [sp.expand(c.subs(Mc, m)) for c in self.coeffs]
 
@@ -204,6 +228,15 @@ def loop_polynomial(gains, model: str = "approx", params: dict | None = None) ->
 
     ``gains`` = ``(Kp1, Ki1, Kd1, Kp2, Ki2, Kd2)``; ``params`` overrides ``m, l, J, g, ka`` of
     :data:`NOMINAL`.  Numbers are made exact (Rationals) so the Routh algebra is exact.
+
+    Parameters
+    ----------
+    gains : sequence of 6 numbers
+        ``(Kp1, Ki1, Kd1, Kp2, Ki2, Kd2)``.
+    model : str, optional
+        ``"approx"`` (the thesis's approximated transfer functions) or ``"exact"``.
+    params : dict, optional
+        Values for ``m, l, J, g, ka`` replacing :data:`NOMINAL`.
     """
     if model not in MODELS:
         raise InputError(f"unknown model {model!r} (one of: {', '.join(MODELS)})")
@@ -242,6 +275,11 @@ def s1_condition(loop: LoopPolynomial) -> S1Condition:
     The s^1 entry of (5.24) is ``(Q Gamma/p4 - p0 Theta/p4)/Q`` with ``Q = (p2 Theta - p4
     Gamma)/Theta``; clearing the (sign-definite on the stable set) denominators ``p4``, ``Theta``,
     ``Q`` leaves ``f = p2 Theta Gamma - p4 Gamma^2 - p0 Theta^2`` (5.29)-(5.30).
+
+    Parameters
+    ----------
+    loop : LoopPolynomial
+        The quintic of :func:`loop_polynomial`.
     """
     if len(loop.coeffs) != 6:
         raise InputError(f"the closed form (5.30) is for the quintic; this loop has degree "
@@ -275,6 +313,7 @@ class MassBound:
     Mc_upper: float | None
 
     def to_json(self) -> dict:
+        """The bound as a JSON-ready dict (floats; the polynomial's coefficients as strings)."""
         return {
             "model": self.loop.model,
             "gains": dict(zip(GAIN_NAMES, (float(g) for g in self.loop.gains), strict=True)),
@@ -312,6 +351,29 @@ def mass_bound(gains, model: str = "approx", params: dict | None = None,
 
     ``critical_values`` and ``stable_intervals`` are :func:`derive.routh.critical_values` and
     :func:`derive.routh.hurwitz_intervals` of the quintic in ``M_c``.
+
+    Parameters
+    ----------
+    gains : sequence of 6 numbers
+        ``(Kp1, Ki1, Kd1, Kp2, Ki2, Kd2)``.
+    model : str, optional
+        ``"approx"`` or ``"exact"`` (:func:`loop_polynomial`).
+    params : dict, optional
+        Values for ``m, l, J, g, ka`` replacing :data:`NOMINAL`.
+    nominal : number, optional
+        The nominal total cart mass (Table 5.1's when ``None``).
+
+    Returns
+    -------
+    MassBound
+
+    Examples
+    --------
+    The SBL-PID (5.18) keeps the cart-pendulum stable up to ``M_c = 13.50`` kg:
+
+    >>> bound = mass_bound(GAINS_SBL)
+    >>> round(bound.to_json()["Mc_upper"], 2), bound.to_json()["nominal_stable"]
+    (13.5, True)
     """
     from derive.routh import critical_values, hurwitz_intervals
 
@@ -345,6 +407,16 @@ def printed_quadratic_roots(a, b, c) -> tuple[float, float]:
     """Real roots (ascending) of ``a M^2 + b M + c`` from the printed coefficients.
 
     Redoes the step (5.36) -> (5.37) roots; raises :class:`InputError` for complex roots.
+
+    Parameters
+    ----------
+    a, b, c : float
+        The printed coefficients of ``a M^2 + b M + c``.
+
+    Examples
+    --------
+    >>> printed_quadratic_roots(1, -3, 2)
+    (1.0, 2.0)
     """
     a, b, c = (exact(v, what="coefficient") for v in (a, b, c))
     if a == 0:
@@ -361,7 +433,18 @@ def printed_quadratic_roots(a, b, c) -> tuple[float, float]:
     "ledger"
 )
 def normalise_quadratic(a, b, c) -> tuple[float, float, float]:
-    """(5.36) -> (5.37): divide by ``|a|`` (the thesis's ``f(M_c) = -M_c^2 + ...``)."""
+    """(5.36) -> (5.37): divide by ``|a|`` (the thesis's ``f(M_c) = -M_c^2 + ...``).
+
+    Parameters
+    ----------
+    a, b, c : float
+        The coefficients of ``a M^2 + b M + c``.
+
+    Examples
+    --------
+    >>> normalise_quadratic(-2.0, 4.0, 6.0)
+    (-1.0, 2.0, 3.0)
+    """
     a, b, c = (exact(v, what="coefficient") for v in (a, b, c))
     return float(a / abs(a)), float(b / abs(a)), float(c / abs(a))
 
@@ -370,7 +453,15 @@ def normalise_quadratic(a, b, c) -> tuple[float, float, float]:
     "the thesis's arithmetic (5.40)-(5.44) on its printed numbers, reproduced for the ledger"
 )
 def quadratic_terms(a, b, c, mass) -> tuple[float, float, float, float]:
-    """The three terms ``a M^2``, ``b M``, ``c`` and their sum: the cases (5.40)-(5.44)."""
+    """The three terms ``a M^2``, ``b M``, ``c`` and their sum: the cases (5.40)-(5.44).
+
+    Parameters
+    ----------
+    a, b, c : float
+        The coefficients of ``a M^2 + b M + c``.
+    mass : float
+        The mass ``M`` at which they are evaluated.
+    """
     a, b, c, m = (exact(v, what="value") for v in (a, b, c, mass))
     terms = (a * m**2, b * m, c)
     return float(terms[0]), float(terms[1]), float(terms[2]), float(sum(terms))

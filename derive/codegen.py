@@ -6,8 +6,11 @@ generated docstring listing the formulas).  We write our own small generator ins
 content) so that what runs is exactly what a reader can open, and a corrupt or stale file is
 detected by its name/content hash mismatch and regenerated.
 
-- :func:`generate` ``(name, exprs, args, doc="", backend="numpy") -> f``;
-  ``f(*arrays) -> {output: ndarray}`` broadcasts over its (numpy) arguments; with
+- :func:`generate` ``(name, exprs, args, doc="", backend="numpy", cse=True, arg_docs=None)
+  -> f``; ``f(*arrays) -> {output: ndarray}`` broadcasts over its (numpy) arguments, which may
+  also be passed by name (``f(x=..., y=...)``: the names of ``args``, made identifiers); a
+  SymPy matrix output is one array (``broadcast + (rows, cols)``); ``arg_docs`` documents each
+  argument in the generated docstring; with
   ``backend="math"`` ``f(*floats) -> {output: float}`` is scalar ``math``-module code (the
   per-step right-hand sides of the nonlinear simulators).  This is the one place a SymPy formula
   becomes a numeric function (``tests/test_layering.py``: no ``lambdify`` elsewhere).
@@ -92,7 +95,20 @@ def gen_dir() -> Path:
 @contextlib.contextmanager
 def use_gen_dir(folder: str | Path) -> Iterator[Path]:
     """Within the block, generated modules go to ``folder`` unless ``$PIDKIT_GEN_DIR`` is set
-    (the user's choice wins).  Yields the folder :func:`gen_dir` then returns."""
+    (the user's choice wins).  Yields the folder :func:`gen_dir` then returns.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The folder for generated modules within the block (blocks nest).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> with tempfile.TemporaryDirectory() as d, use_gen_dir(d) as folder:
+    ...     folder == Path(d) or ENV in os.environ
+    True
+    """
     _CALLER_DIR.append(Path(folder))
     try:
         yield gen_dir()
@@ -148,7 +164,38 @@ def generate_source(
     named ``x0, x1, ...`` as :func:`sympy.lambdify` names them, so the terms print in the same
     order and the code does the same floating-point operations as ``lambdify(..., cse=True)``.
     ``cse=False`` prints each output as it is (no common-subexpression pass: the operations of
-    a plain ``lambdify``)."""
+    a plain ``lambdify``).
+
+    Parameters
+    ----------
+    name, exprs, args, doc, backend, cse, arg_docs
+        As :func:`generate` (every free symbol of ``exprs`` must be one of ``args``; ``doc``
+        defaults to ``Generated function <name>.``).
+
+    Returns
+    -------
+    str
+        The module's source.
+
+    Raises
+    ------
+    ValueError
+        On a bad name or backend, a formula symbol that is not an argument, or an ``arg_docs``
+        entry that names no argument.
+
+    Examples
+    --------
+    >>> x, y = sympy.symbols("x y")
+    >>> source = generate_source("area", {"a": x * y, "b": x * y + 1}, [x, y], backend="math")
+    >>> print(source[source.index("def area"):].replace(chr(10) + chr(10), chr(10)))
+    def area(x, y):
+    ...
+        x0 = x*y
+        return {
+            'a': float(x0),
+            'b': float(x0 + 1),
+        }
+    """
     _check_name(name)
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, not {backend!r}")
@@ -245,7 +292,28 @@ def _digest(text: str) -> str:
 
 
 def source_path(name: str, source: str, folder: Path | None = None) -> Path:
-    """Where :func:`generate` keeps the module with this source."""
+    """Where :func:`generate` keeps the module with this source.
+
+    Parameters
+    ----------
+    name : str
+        The generated function's name (the file's prefix).
+    source : str
+        The module's source (:func:`generate_source`); its hash names the file.
+    folder : path-like, optional
+        The folder (default :func:`gen_dir`).
+
+    Returns
+    -------
+    Path
+        ``<folder>/<name>-<sha256(source)[:16]>.py``.
+
+    Examples
+    --------
+    >>> path = source_path("area", "x = 1", Path("gen"))
+    >>> path.stem == "area-" + hashlib.sha256(b"x = 1").hexdigest()[:16], path.parent.name
+    (True, 'gen')
+    """
     return (folder or gen_dir()) / f"{name}-{_digest(source)}.py"
 
 
@@ -282,6 +350,35 @@ def read_regular_file(path: str | Path, limit: int) -> bytes:
     opened with ``O_NONBLOCK | O_NOFOLLOW`` and checked again on the descriptor (the same
     inode, still regular, size within ``limit``).  ``FileNotFoundError`` and other
     :class:`OSError` pass through.  (Shared with :mod:`reports.cache`.)
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to read.
+    limit : int
+        The largest size accepted, in bytes.
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    SpecialFileError
+        When ``path`` is not a regular file, or is larger than ``limit``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     file = Path(d) / "f.txt"
+    ...     _ = file.write_bytes(b"abc")
+    ...     print(read_regular_file(file, 10), end=" ")
+    ...     try:
+    ...         read_regular_file(d, 10)
+    ...     except SpecialFileError as exc:
+    ...         print(exc.strerror)
+    b'abc' a directory
     """
     path = os.fspath(path)
     st = os.lstat(path)
@@ -345,6 +442,39 @@ def generate(
     common-subexpression pass runs, ``arg_docs`` the argument descriptions of the generated
     docstring; matrix outputs are arrays (see :func:`generate_source`).  Raises
     :class:`~derive.errors.InputError` when the folder cannot be written.
+
+    Parameters
+    ----------
+    name : str
+        The generated function's name (a Python identifier); also the module file's prefix.
+    exprs : mapping of str to sympy.Expr or sympy.Matrix
+        Output name -> formula (a scalar or a matrix).
+    args : sequence of sympy.Symbol
+        The arguments, in the generated function's order.
+    doc : str, optional
+        The first lines of the generated docstring.
+    backend : {"numpy", "math"}, optional
+        Broadcasting array code, or scalar code on floats.
+    cse : bool, optional
+        Whether one common-subexpression pass runs over all outputs.
+    arg_docs : mapping of str to str, optional
+        Argument name -> description, for the generated docstring's ``Parameters`` section.
+
+    Returns
+    -------
+    callable
+        ``f(*arrays) -> {output name: ndarray}`` (arguments by position or by name);
+        ``f.source_path`` is the module file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> s, k = sympy.symbols("s k")
+    >>> with tempfile.TemporaryDirectory() as d, use_gen_dir(d):
+    ...     f = generate("char", {"p": s**2 + k * s + 1, "M": sympy.Matrix([[s, k]])}, [s, k])
+    ...     out = f([0.0, 1.0, 2.0], k=3.0)
+    >>> out["p"].tolist(), out["M"].shape
+    ([1.0, 5.0, 11.0], (3, 1, 2))
     """
     def frozen(v):
         return sympy.ImmutableMatrix(v) if isinstance(v, sympy.MatrixBase) else sympy.sympify(v)
@@ -452,20 +582,56 @@ def _read_manifest(path: Path, full_key: dict) -> tuple[str, Any] | None:
 
 def generate_cached(
     name: str, key: Mapping[str, Any],
-    build: Callable[[], tuple[Mapping[str, sympy.Expr], Sequence[sympy.Symbol], str, Any]],
+    build: Callable[[], tuple], *, cse: bool = True,
 ) -> tuple[Callable[..., dict], Any]:
     """``(f, meta)``: the generated function ``name`` for the JSON ``key``, and ``meta``.
 
     ``build()`` derives it (SymPy) and returns ``(exprs, args, doc, meta)`` as for
-    :func:`generate`, plus any JSON ``meta`` the caller needs besides the function.  When the
+    :func:`generate`, plus any JSON ``meta`` the caller needs besides the function, or
+    ``(exprs, args, doc, meta, arg_docs)`` with the argument descriptions of the generated
+    docstring (:func:`generate_source`).  When the
     manifest for (``name``, ``key``, :func:`derivation_digest`) exists and its module file is
     intact, neither ``build`` nor SymPy runs: the module is read, its hash checked, and it is
     executed.  Otherwise ``build()`` runs, :func:`generate` writes the module and the manifest
     is written (atomically).  ``meta`` is returned as its JSON round trip on both paths (dict
     order kept), so a hit and a miss give equal values.  ``key`` must hold every input of
-    ``build`` (the derivation's source is in the digest)."""
+    ``build`` (the derivation's source is in the digest).  ``cse=False``: no
+    common-subexpression pass (as :func:`generate`; part of the manifest key).
+
+    Parameters
+    ----------
+    name : str
+        The generated function's name (a Python identifier).
+    key : mapping of str to JSON value
+        Every input of ``build`` (the manifest's key, with :func:`derivation_digest`).
+    build : callable
+        ``build() -> (exprs, args, doc, meta)`` or ``(exprs, args, doc, meta, arg_docs)``;
+        runs only on a miss.
+    cse : bool, optional
+        Whether one common-subexpression pass runs (keyword only).
+
+    Returns
+    -------
+    f : callable
+        As :func:`generate` returns.
+    meta : JSON value
+        The ``meta`` of ``build``, as its JSON round trip.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> def build():
+    ...     x = sympy.Symbol("x")
+    ...     return {"y": 2 * x}, [x], "Twice x.", {"degree": 1}
+    >>> with tempfile.TemporaryDirectory() as d, use_gen_dir(d):
+    ...     f, meta = generate_cached("twice", {"order": 1}, build)
+    ...     clear_memory_cache()
+    ...     g, again = generate_cached("twice", {"order": 1}, lambda: 1 / 0)  # a hit: no build
+    >>> float(g(4.0)["y"]), meta == again == {"degree": 1}
+    (8.0, True)
+    """
     _check_name(name)
-    full_key = _manifest_key(name, key)
+    full_key = _manifest_key(name, key if cse else {**key, "cse": False})
     text = _canonical(full_key)
     tag = _digest(text)
     folder = gen_dir()
@@ -480,8 +646,10 @@ def generate_cached(
         if data is not None:
             _MANIFESTS[(str(folder), text)] = found
             return _load(name, folder, module, digest, data), json.loads(json.dumps(meta))
-    exprs, args, doc, meta = build()
-    fn = generate(name, exprs, args, doc)
+    built = build()
+    exprs, args, doc, meta = built[:4]
+    fn = generate(name, exprs, args, doc, cse=cse,
+                  arg_docs=built[4] if len(built) > 4 else None)
     digest = Path(fn.source_path).stem.rpartition("-")[2]
     meta_text = json.dumps(meta, ensure_ascii=False, allow_nan=False)
     entry = ('{"key":' + text + ',"digest":"' + digest + '","meta":' + meta_text + "}\n")

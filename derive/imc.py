@@ -54,7 +54,18 @@ def factorisation() -> tuple[sp.Expr, sp.Expr]:
 
 @verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.14",))
 def imc_filter(r: int = 1) -> sp.Expr:
-    """(2.14) ``F(s) = 1/(1 + lambda s)^r``."""
+    """(2.14) ``F(s) = 1/(1 + lambda s)^r``.
+
+    Parameters
+    ----------
+    r : int, optional
+        The filter's order.
+
+    Examples
+    --------
+    >>> imc_filter(2)
+    (lambda*s + 1)**(-2)
+    """
     return 1 / (1 + lam * s) ** r
 
 
@@ -63,14 +74,26 @@ def imc_filter(r: int = 1) -> sp.Expr:
     equations=("2.15", "2.16"),
 )
 def imc_q(r: int = 1) -> sp.Expr:
-    """(2.15)/(2.16) ``Q = F/G_m = (b0 s^2 + b1 s + b2)/(a1 (1 + lambda s))`` for r = 1."""
+    """(2.15)/(2.16) ``Q = F/G_m = (b0 s^2 + b1 s + b2)/(a1 (1 + lambda s))`` for r = 1.
+
+    Parameters
+    ----------
+    r : int, optional
+        The order of the IMC filter (2.14).
+    """
     g_m, _ = factorisation()
     return sp.cancel(imc_filter(r) / g_m)
 
 
 @verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.17",))
 def classical_controller(r: int = 1) -> sp.Expr:
-    """(2.17) ``C = Q/(1 - G Q)``, simplified (one rational function in s)."""
+    """(2.17) ``C = Q/(1 - G Q)``, simplified (one rational function in s).
+
+    Parameters
+    ----------
+    r : int, optional
+        The order of the IMC filter (2.14).
+    """
     q = imc_q(r)
     return sp.factor(sp.cancel(q / (1 - plant() * q)))
 
@@ -112,7 +135,21 @@ def printed_discrepancy() -> dict[str, sp.Expr]:
 
 @verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.19",))
 def pid_form(gains: dict[str, sp.Expr]) -> sp.Expr:
-    """``Kp + Ki/s + Kd s`` (2.19)."""
+    """``Kp + Ki/s + Kd s`` (2.19).
+
+    Parameters
+    ----------
+    gains : dict
+        ``{"Kp", "Ki", "Kd"}`` numbers or SymPy expressions.
+
+    Examples
+    --------
+    The corrected (2.20): the derived gains give back the classical controller (2.17):
+
+    >>> import sympy
+    >>> sympy.simplify(pid_form(pid_gains()) - classical_controller(1))
+    0
+    """
     return gains["Kp"] + gains["Ki"] / s + gains["Kd"] * s
 
 
@@ -125,7 +162,13 @@ def closed_loop_target() -> sp.Expr:
 
 @verified_by("tests/test_derive_crosschecks.py::test_imc_steps_numerically", equations=("2.17",))
 def closed_loop(gains: dict[str, sp.Expr]) -> sp.Expr:
-    """``G C/(1 + G C)`` for the PID ``gains`` (unity feedback), cancelled."""
+    """``G C/(1 + G C)`` for the PID ``gains`` (unity feedback), cancelled.
+
+    Parameters
+    ----------
+    gains : dict
+        ``{"Kp", "Ki", "Kd"}`` SymPy expressions.
+    """
     gc = plant() * pid_form(gains)
     return sp.cancel(gc / (1 + gc))
 
@@ -147,6 +190,7 @@ class IMCDerivation:
     checks: dict
 
     def latex(self) -> dict[str, str]:
+        """Each derived expression as LaTeX, by name."""
         out = {k: sp.latex(getattr(self, k)) for k in ("G", "G_m", "G_nm", "F", "Q", "C", "target")}
         out.update({f"{g} (derived)": sp.latex(e) for g, e in self.gains.items()})
         out.update({f"{g} (printed)": sp.latex(e) for g, e in self.printed.items()})

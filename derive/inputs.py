@@ -38,7 +38,18 @@ def _tables() -> dict:
 
 
 def table(name: str) -> dict:
-    """The stored table ``name`` (a copy): ``{"caption": str, "values": dict | list}``."""
+    """The stored table ``name`` (a copy): ``{"caption": str, "values": dict | list}``.
+
+    Parameters
+    ----------
+    name : str
+        The table's key in ``derive/data/inputs.toml`` (``"table_5_1"``, ``"gains_5_18"``, ...).
+
+    Examples
+    --------
+    >>> table("gains_5_18")["values"]
+    ['6.9964', '0.2', '5', '50.3294', '5', '10']
+    """
     data = _tables()
     if name not in data:
         raise InputError(f"no thesis input table {name!r} (known: {', '.join(sorted(data))})")
@@ -51,5 +62,11 @@ def table(name: str) -> dict:
 
 
 def values(name: str):
-    """The values of table ``name``: a dict or list of exact decimal strings."""
+    """The values of table ``name``: a dict or list of exact decimal strings.
+
+    Parameters
+    ----------
+    name : str
+        The table's key in ``derive/data/inputs.toml``.
+    """
     return table(name)["values"]

@@ -96,7 +96,20 @@ REDUCED_TEST_SETS_REFERENCE = (
     equations=("6.9", "6.10", "6.11", "6.12"),
 )
 def kharitonov_pattern(name: str, n: int) -> list[str]:
-    """``["l" | "u"]`` for ``s^0 .. s^n`` of Kharitonov polynomial ``name`` (K1..K4)."""
+    """``["l" | "u"]`` for ``s^0 .. s^n`` of Kharitonov polynomial ``name`` (K1..K4).
+
+    Parameters
+    ----------
+    name : str
+        ``"K1"`` .. ``"K4"``.
+    n : int
+        The degree.
+
+    Examples
+    --------
+    >>> kharitonov_pattern("K1", 3)
+    ['l', 'l', 'u', 'u']
+    """
     if name not in PATTERNS:
         raise ValueError(f"unknown Kharitonov polynomial {name!r} (K1..K4)")
     return [PATTERNS[name][k % 4] for k in range(n + 1)]
@@ -110,7 +123,15 @@ def _sym(x: Any) -> sympy.Expr:
 
 @not_derivation("symbols of a generic interval family (an accessor)")
 def symbolic_family(n: int, lower: str = "l", upper: str = "u"):
-    """Symbols ``(l0..ln, u0..un)`` (positive reals) of a generic degree-``n`` interval family."""
+    """Symbols ``(l0..ln, u0..un)`` (positive reals) of a generic degree-``n`` interval family.
+
+    Parameters
+    ----------
+    n : int
+        The degree.
+    lower, upper : str, optional
+        The prefixes of the lower and upper bound symbols.
+    """
     lo = sympy.symbols(f"{lower}0:{n + 1}", positive=True)
     up = sympy.symbols(f"{upper}0:{n + 1}", positive=True)
     return list(lo), list(up)
@@ -124,7 +145,26 @@ def kharitonov_polynomials(
     lower: Sequence[Any], upper: Sequence[Any], s: sympy.Symbol | None = None
 ) -> dict[str, sympy.Poly]:
     """The four Kharitonov polynomials (thesis (6.9)-(6.12), (5.78)) of the interval polynomial
-    with bounds ``lower``/``upper`` (constant term first; numbers or SymPy expressions)."""
+    with bounds ``lower``/``upper`` (constant term first; numbers or SymPy expressions).
+
+    Parameters
+    ----------
+    lower, upper : sequence
+        The coefficient bounds, constant term first.
+    s : sympy.Symbol, optional
+        The variable (``Symbol("s")`` when ``None``).
+
+    Returns
+    -------
+    dict of str to sympy.Poly
+        ``{"K1": ..., "K4": ...}``.
+
+    Examples
+    --------
+    >>> K = kharitonov_polynomials([1, 2, 3, 1], [2, 3, 4, 1])
+    >>> {name: p.all_coeffs() for name, p in K.items()}
+    {'K1': [1, 4, 2, 1], 'K2': [1, 4, 3, 1], 'K3': [1, 3, 2, 2], 'K4': [1, 3, 3, 2]}
+    """
     if len(lower) != len(upper):
         raise ValueError("lower and upper must have the same length")
     s = sympy.Symbol("s") if s is None else s
@@ -145,7 +185,18 @@ def kharitonov_polynomials(
 )
 def negated_name(name: str) -> str:
     """``K_i`` of ``-family`` is ``-K_{5-i}`` of ``family``: the name map for a negative leading
-    coefficient (K1 <-> K4, K2 <-> K3)."""
+    coefficient (K1 <-> K4, K2 <-> K3).
+
+    Parameters
+    ----------
+    name : str
+        ``"K1"`` .. ``"K4"``.
+
+    Examples
+    --------
+    >>> negated_name("K1"), negated_name("K2")
+    ('K4', 'K3')
+    """
     return f"K{5 - int(name[1])}"
 
 
@@ -161,6 +212,16 @@ def reduced_test_set(n: int) -> tuple[str, ...]:
     decide: check it first (``numeric.kharitonov.sign_condition``).
 
     ``()`` for ``n <= 2``: all lower bounds positive is necessary and sufficient there.
+
+    Parameters
+    ----------
+    n : int
+        The degree of the interval polynomial.
+
+    Examples
+    --------
+    >>> reduced_test_set(3), reduced_test_set(4), reduced_test_set(5)
+    (('K3',), ('K3', 'K4'), ('K2', 'K3', 'K4'))
     """
     if n < 1:
         raise ValueError("degree must be >= 1")
@@ -256,6 +317,22 @@ def interval_loop_polynomial(
     coefficient independent), e.g. the ``s^1`` bound ``[x2 Kp2 - y3, y2 Kp2 - x3]`` of (5.83).
 
     Gains must be numbers or symbols of known sign.  Returns ``(lower, upper)``, constant first.
+
+    Parameters
+    ----------
+    num_lower, num_upper : sequence
+        Bounds of the plant's numerator coefficients, constant term first.
+    den_lower, den_upper : sequence
+        Bounds of the denominator coefficients, constant term first.
+    Kp, Ki, Kd : number or sympy.Symbol
+        The PID gains (symbols of known sign).
+
+    Examples
+    --------
+    ``n in [1, 2]``, ``d = s`` under ``Kp = Ki = 1``:
+
+    >>> interval_loop_polynomial([1], [2], [0, 1], [0, 1], 1, 1, 0)
+    ([1, 1, 1], [2, 2, 1])
     """
     nl, nu, dl, du = ([_sym(c) for c in v] for v in (num_lower, num_upper, den_lower, den_upper))
     Kp, Ki, Kd = (_sym(g) for g in (Kp, Ki, Kd))
@@ -291,7 +368,15 @@ def _split(K: sympy.Poly) -> tuple[sympy.Expr, sympy.Expr]:
 def thesis_combination(K1: sympy.Poly, K2: sympy.Poly) -> sympy.Poly:
     """The thesis's combined polynomial of (5.115)-(5.130) for loop polynomials ``K1`` (cart,
     from (5.80)) and ``K2`` (angle, from (5.83)): ``1 - N1/D1 + N2/D2 = 0`` with ``N = K(0)``,
-    ``D = K - N`` ((5.113)-(5.114)), i.e. ``(D1 D2 - N1 D2 + N2 D1)/s``."""
+    ``D = K - N`` ((5.113)-(5.114)), i.e. ``(D1 D2 - N1 D2 + N2 D1)/s``.
+
+    Parameters
+    ----------
+    K1 : sympy.Poly
+        The cart loop's Kharitonov polynomial (5.80).
+    K2 : sympy.Poly
+        The angle loop's Kharitonov polynomial (5.83).
+    """
     s = K1.gen
     N1, D1 = _split(K1)
     N2, D2 = _split(sympy.Poly(K2.as_expr(), s))
@@ -311,7 +396,19 @@ def true_combination(
 ) -> sympy.Poly:
     """Characteristic polynomial of ``1 - P1 C1 + P2 C2 = 0`` (ERRATA, Chapter 5; the thesis's
     Section 5.5.1.4 sentence), ``P = num/den`` (coefficients constant term first), ``C = Kp +
-    Ki/s + Kd s`` with ``gains = (Kp, Ki, Kd)``: ``s d1 d2 - n1 c1 d2 + n2 c2 d1``."""
+    Ki/s + Kd s`` with ``gains = (Kp, Ki, Kd)``: ``s d1 d2 - n1 c1 d2 + n2 c2 d1``.
+
+    Parameters
+    ----------
+    num1, den1 : sequence
+        The cart plant ``P1``, coefficients constant term first.
+    num2, den2 : sequence
+        The angle plant ``P2``, coefficients constant term first.
+    gains1, gains2 : sequence
+        ``(Kp, Ki, Kd)`` of the cart and the angle PID.
+    s : sympy.Symbol, optional
+        The Laplace variable (``Symbol("s")`` when ``None``).
+    """
     s = sympy.Symbol("s") if s is None else s
 
     def poly(c):
@@ -328,7 +425,18 @@ def true_combination(
 
 @not_derivation("maps a pair of Kharitonov polynomials to its thesis equation number (a label)")
 def equation_number(i: int, j: int) -> str:
-    """Thesis equation of the pair (cart K_x^i, angle K_θ^j): ``(5.115)`` .. ``(5.130)``."""
+    """Thesis equation of the pair (cart K_x^i, angle K_θ^j): ``(5.115)`` .. ``(5.130)``.
+
+    Parameters
+    ----------
+    i, j : int
+        The cart and the angle Kharitonov polynomial, 1..4 each.
+
+    Examples
+    --------
+    >>> equation_number(1, 1), equation_number(4, 4)
+    ('(5.115)', '(5.130)')
+    """
     return f"(5.{115 + 4 * (i - 1) + (j - 1)})"
 
 
@@ -342,6 +450,11 @@ def cips_loop_polynomials(s: sympy.Symbol | None = None):
     Built from :func:`interval_loop_polynomial` with ``b1 in [x1, y1]`` (5.74), ``b2 in [x2,
     y2]``, ``a3 in [x3, y3]`` (5.77) and positive gains.  Returns ``(cart, angle, symbols)``:
     two dicts ``{"K1": Poly, ...}`` and a dict of the symbols used.
+
+    Parameters
+    ----------
+    s : sympy.Symbol, optional
+        The Laplace variable (``Symbol("s")`` when ``None``).
     """
     s = sympy.Symbol("s") if s is None else s
     x1, y1, x2, y2, x3, y3 = sympy.symbols("x1 y1 x2 y2 x3 y3", positive=True)
@@ -360,7 +473,13 @@ def cips_loop_polynomials(s: sympy.Symbol | None = None):
 )
 def cips_combined_polynomials(s: sympy.Symbol | None = None) -> dict[tuple[int, int], sympy.Poly]:
     """The 16 polynomials (5.115)-(5.130) as the thesis forms them, symbolically:
-    ``{(i, j): thesis_combination(K_x^i, K_θ^j)}`` (see :func:`equation_number`)."""
+    ``{(i, j): thesis_combination(K_x^i, K_θ^j)}`` (see :func:`equation_number`).
+
+    Parameters
+    ----------
+    s : sympy.Symbol, optional
+        The Laplace variable (``Symbol("s")`` when ``None``).
+    """
     cart, angle, _ = cips_loop_polynomials(s)
     return {
         (i, j): thesis_combination(cart[f"K{i}"], angle[f"K{j}"])
@@ -376,7 +495,13 @@ def cips_true_polynomial(s: sympy.Symbol | None = None):
     """The true two-loop CIPS polynomial ``1 - P1 C1 + P2 C2 = 0`` with ``P1 = b1/s^2`` (5.66),
     ``P2 = b2/(s^2 - a3)`` (5.70) and the two PIDs: ``s^3 (s^2 - a3) - b1 c1 (s^2 - a3) +
     b2 c2 s^2``, i.e. ``s^5 + (b2 Kd2 - b1 Kd1) s^4 + (b2 Kp2 - b1 Kp1 - a3) s^3 + (b2 Ki2 -
-    b1 Ki1 + a3 b1 Kd1) s^2 + a3 b1 Kp1 s + a3 b1 Ki1``.  Returns ``(Poly, symbols)``."""
+    b1 Ki1 + a3 b1 Kd1) s^2 + a3 b1 Kp1 s + a3 b1 Ki1``.  Returns ``(Poly, symbols)``.
+
+    Parameters
+    ----------
+    s : sympy.Symbol, optional
+        The Laplace variable (``Symbol("s")`` when ``None``).
+    """
     s = sympy.Symbol("s") if s is None else s
     b1, b2, a3 = sympy.symbols("b1 b2 a3", positive=True)
     Kp1, Ki1, Kd1, Kp2, Ki2, Kd2 = sympy.symbols("K_p1 K_i1 K_d1 K_p2 K_i2 K_d2", positive=True)

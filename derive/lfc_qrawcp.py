@@ -68,7 +68,18 @@ def symbols() -> SimpleNamespace:
 @verified_by("tests/test_worst_case.py::test_plant_coefficients_b0", equations=("6.13",))
 def plant_coefficients(printed: bool = False) -> dict[str, sympy.Expr]:
     """(6.13): ``{"K", "b0", "b1", "b2", "sigma"}`` in the physical parameters (R_droop is the
-    droop R).  ``printed=True`` gives the printed ``b0 = 1 + K_P/(σ R)``."""
+    droop R).  ``printed=True`` gives the printed ``b0 = 1 + K_P/(σ R)``.
+
+    Parameters
+    ----------
+    printed : bool, optional
+        The printed ``b0`` instead of the derived one.
+
+    Examples
+    --------
+    >>> sorted(plant_coefficients())
+    ['K', 'b0', 'b1', 'b2', 'sigma']
+    """
     S = symbols()
     sigma = S.T_G * S.T_T * S.T_P
     b0 = 1 + S.K_P / (sigma * S.R_droop) if printed else (1 + S.K_P / S.R_droop) / sigma
@@ -87,7 +98,13 @@ def plant_coefficients(printed: bool = False) -> dict[str, sympy.Expr]:
 )
 def closed_loop(printed: bool = False) -> dict[str, sympy.Expr]:
     """(6.27): ``{"c0", "c1", "c2"}`` of ``s^3 + c2 s^2 + c1 s + c0``.  Corrected: ``c_i = b_i +
-    𝒦^2 p_{i+1,3}/R``; printed: R = 1 and ``c0 = b1 + p13 𝒦^2``."""
+    𝒦^2 p_{i+1,3}/R``; printed: R = 1 and ``c0 = b1 + p13 𝒦^2``.
+
+    Parameters
+    ----------
+    printed : bool, optional
+        The printed (6.27) instead of the corrected one.
+    """
     S = symbols()
     if printed:
         return {"c0": S.b1 + S.p13 * S.K**2, "c1": S.b1 + S.p23 * S.K**2,

@@ -93,7 +93,13 @@ def _realisation(n: int):
 )
 @functools.cache
 def lqg_symbolic(n: int) -> LqgSymbolic:
-    """The closed-form LQG design of order ``n`` in {1, 2} (see the module docstring)."""
+    """The closed-form LQG design of order ``n`` in {1, 2} (see the module docstring).
+
+    Parameters
+    ----------
+    n : int
+        The plant order, 1 or 2.
+    """
     if n not in (1, 2):
         raise InputError(f"the closed-form LQG is derived for n = 1 or 2, not {n!r}")
     A, B, C = _realisation(n)
@@ -141,7 +147,21 @@ def lqg_symbolic(n: int) -> LqgSymbolic:
     equations=("3.117", "3.120"),
 )
 def riccati_residuals(sol: LqgSymbolic) -> tuple[sympy.Matrix, sympy.Matrix]:
-    """The residuals of (3.117) and (3.120) for the closed-form solution (zero matrices)."""
+    """The residuals of (3.117) and (3.120) for the closed-form solution (zero matrices).
+
+    Parameters
+    ----------
+    sol : LqgSymbolic
+        A closed-form design (:func:`lqg_symbolic`).
+
+    Examples
+    --------
+    The closed forms solve both Riccati equations:
+
+    >>> import sympy
+    >>> [sympy.simplify(r) for r in riccati_residuals(lqg_symbolic(1))]
+    [Matrix([[0]]), Matrix([[0]])]
+    """
     A, B, C = sol.A, sol.B, sol.C
     Q = sympy.diag(q1) if sol.n == 1 else sympy.diag(q1, q2)
     P, E = sol.P_reg, sol.P_filt

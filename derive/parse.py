@@ -575,6 +575,28 @@ def parse_number(text: str, *, what: str = "number") -> sympy.Rational:
     Accepts a literal (``-1.5e-3``) or a constant expression (``1/3``, ``2*10^3``,
     ``-(0.5)``); zero is allowed.  No names: ``inf``, ``nan``, ``pi``, ``1j`` are rejected.
     ``what`` names the input in error messages (e.g. ``"--kd"``).
+
+    Parameters
+    ----------
+    text : str
+        A number literal or a constant expression.
+    what : str, optional
+        The name of the input in error messages.
+
+    Returns
+    -------
+    sympy.Rational
+        The exact value.
+
+    Raises
+    ------
+    InputError
+        For an empty text, a name, a non-finite value or a syntax error (one line).
+
+    Examples
+    --------
+    >>> parse_number("1/3"), parse_number("2*10^3"), parse_number("-1.5e-3")
+    (1/3, 2000, -3/2000)
     """
     value = _number(text, what)
     return value if not isinstance(value, Fraction) else _rational(value)
@@ -593,7 +615,19 @@ def _number(text: str, what: str) -> Fraction | sympy.Rational:
 
 
 def parse_float(text: str, *, what: str = "number") -> float:
-    """``float(parse_number(text))``; a number literal is read without importing SymPy."""
+    """``float(parse_number(text))``; a number literal is read without importing SymPy.
+
+    Parameters
+    ----------
+    text : str
+        A number literal or a constant expression (see :func:`parse_number`).
+    what : str, optional
+        The name of the input in error messages.
+
+    Returns
+    -------
+    float
+    """
     return _to_float(_number(text, what))
 
 
@@ -604,6 +638,25 @@ def parse_vector(
 
     Entries are signed number literals (``-2``, ``1e-5``); zeros are kept.  The length must be in
     ``min_len..max_len``.
+
+    Parameters
+    ----------
+    text : str
+        The entries, separated by spaces or commas, optionally in brackets.
+    min_len, max_len : int, optional
+        The allowed number of entries.
+    what : str, optional
+        The name of the input in error messages.
+
+    Returns
+    -------
+    list of sympy.Rational
+        The exact entries.
+
+    Examples
+    --------
+    >>> parse_vector("[1, -2, 1e-1]")
+    [1, -2, 1/10]
     """
     return [_rational(v) for v in _vector(text, min_len, max_len, what)]
 
@@ -621,7 +674,21 @@ def _vector(text: str, min_len: int, max_len: int, what: str) -> list[Fraction]:
 def parse_floats(
     text: str, *, min_len: int = 1, max_len: int = 64, what: str = "vector"
 ) -> list[float]:
-    """The floats of :func:`parse_vector` (the same checks; no SymPy)."""
+    """The floats of :func:`parse_vector` (the same checks; no SymPy).
+
+    Parameters
+    ----------
+    text : str
+        The vector (see :func:`parse_vector`).
+    min_len, max_len : int, optional
+        The allowed number of entries.
+    what : str, optional
+        The name of the input in error messages.
+
+    Returns
+    -------
+    list of float
+    """
     return [_to_float(v) for v in _vector(text, min_len, max_len, what)]
 
 
@@ -633,6 +700,31 @@ def parse_poly(text: str, var: str = "s", *, what: str = "polynomial") -> list[s
     limits.  A single number is a degree-0 polynomial.  Raises :class:`InputError` for empty
     text, the zero polynomial, unknown names, implicit multiplication, non-constant or zero
     divisors, bad exponents, degree above ``MAX_DEGREE`` and non-finite numbers.
+
+    Parameters
+    ----------
+    text : str
+        A coefficient list or a polynomial expression in ``var``.
+    var : str, optional
+        The name of the polynomial's variable.
+    what : str, optional
+        The name of the input in error messages.
+
+    Returns
+    -------
+    list of sympy.Rational
+        The coefficients, highest power first.
+
+    Examples
+    --------
+    >>> parse_poly("(s+1)^2")
+    [1, 2, 1]
+    >>> parse_poly("1, 2.5")
+    [1, 5/2]
+    >>> parse_poly("2 s")
+    Traceback (most recent call last):
+    ...
+    derive.errors.InputError: ...
     """
     coeffs = _poly_fractions(text, var, what)
     if coeffs is not None:
@@ -773,7 +865,18 @@ class Plant:
         return [_to_float(c) for c in self.num], [_to_float(c) for c in self.den]
 
     def sympy_tf(self, s: sympy.Symbol | None = None) -> tuple[sympy.Expr, sympy.Expr]:
-        """``(num(s), den(s))`` as SymPy expressions in ``s`` (``Symbol("s")`` by default)."""
+        """``(num(s), den(s))`` as SymPy expressions in ``s`` (``Symbol("s")`` by default).
+
+        Parameters
+        ----------
+        s : sympy.Symbol, optional
+            The Laplace variable of the expressions (``Symbol("s")`` when ``None``).
+
+        Returns
+        -------
+        tuple of sympy.Expr
+            ``(num(s), den(s))``.
+        """
         s = sympy.Symbol("s") if s is None else s
         num = sympy.Add(*(c * s**k for k, c in enumerate(reversed(self.num))))
         den = sympy.Add(*(c * s**k for k, c in enumerate(reversed(self.den))))
@@ -790,6 +893,27 @@ def parse_plant(num: str, den: str, *, max_order: int = 20) -> Plant:
     Raises :class:`InputError` for an improper plant ("improper plant: numerator degree 3 >
     denominator degree 2"), a zero numerator ("zero gain: the numerator is zero"), a constant
     denominator, or an order above ``max_order``.
+
+    Parameters
+    ----------
+    num, den : str
+        Numerator and denominator, each a coefficient list or a polynomial in ``s``
+        (:func:`parse_poly`).
+    max_order : int, optional
+        The largest denominator degree accepted.
+
+    Returns
+    -------
+    Plant
+        Exact coefficients, highest power first, the denominator made monic.
+
+    Examples
+    --------
+    >>> p = parse_plant("2", "2*s^2 + 4*s + 2")
+    >>> p.num, p.den
+    ((1,), (1, 2, 1))
+    >>> p.as_floats()
+    ([1.0], [1.0, 2.0, 1.0])
     """
     n, d = _plant_parts(num, den, max_order, parse_poly)
     return Plant(tuple(n), tuple(d))
@@ -822,7 +946,20 @@ def parse_plant_floats(num: str, den: str, *, max_order: int = 20
                        ) -> tuple[list[float], list[float]]:
     """``parse_plant(num, den).as_floats()``: the same checks, normalisation and errors, and no
     SymPy when ``num`` and ``den`` are coefficient lists or single number literals (exact
-    arithmetic on Fractions); an expression goes through :func:`parse_plant`."""
+    arithmetic on Fractions); an expression goes through :func:`parse_plant`.
+
+    Parameters
+    ----------
+    num, den : str
+        Numerator and denominator (:func:`parse_plant`).
+    max_order : int, optional
+        The largest denominator degree accepted.
+
+    Returns
+    -------
+    tuple of list of float
+        ``(num, den)``, highest power first, the denominator monic.
+    """
     n, d = _plant_parts(num, den, max_order,
                         lambda text, what: _poly_fractions(text, "s", what))
     if n is None or d is None:

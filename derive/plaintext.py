@@ -125,7 +125,18 @@ def readable(text: str) -> str:
     """A text in SymPy's str form with the plain-text spelling of :func:`plain`: ``**`` -> ``^``,
     ``*`` -> ``·``, ``sqrt(`` -> ``√(``, ``Matrix([[a, b], [c, d]])`` -> ``[a, b; c, d]``,
     Greek names -> letters (a name before ``(`` is a function and is kept, except ``sqrt``).
-    Nothing is evaluated; spaces are kept."""
+    Nothing is evaluated; spaces are kept.
+
+    Parameters
+    ----------
+    text : str
+        A text in SymPy's str form.
+
+    Examples
+    --------
+    >>> readable("Kd1*w**2")
+    'Kd1·w^2'
+    """
     out = []
     tokens = list(_TOKEN_RE.finditer(_matrices(str(text))))
     for i, m in enumerate(tokens):
@@ -149,7 +160,18 @@ def readable_expression(text: str) -> str:
     """:func:`readable` of ``text`` when :mod:`derive.parse` tokenizes it as an arithmetic
     expression with at least one operator and no two operands side by side (a name before
     ``(`` is a function call: ``sqrt(x)``): ``"Kd1*w**2"`` -> ``"Kd1·w^2"``; otherwise ``text``
-    unchanged (``"stable"``, ``"see (3.4) and *"``)."""
+    unchanged (``"stable"``, ``"see (3.4) and *"``).
+
+    Parameters
+    ----------
+    text : str
+        Any text.
+
+    Examples
+    --------
+    >>> readable_expression("Kd1*w**2"), readable_expression("stable")
+    ('Kd1·w^2', 'stable')
+    """
     if not isinstance(text, str):
         return text
     names = tuple(sorted(set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", text))))
@@ -207,7 +229,20 @@ class PlainTextPrinter(StrPrinter):
 
 def plain(expr) -> str:
     """The readable plain text of a SymPy object (see the module docstring), complete.  Text is
-    refused (``TypeError``): a text is not an expression until :mod:`derive.parse` reads it."""
+    refused (``TypeError``): a text is not an expression until :mod:`derive.parse` reads it.
+
+    Parameters
+    ----------
+    expr : sympy.Basic
+        The SymPy object.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> x = sympy.Symbol("x")
+    >>> plain(x**2 / 3 + sympy.sqrt(2))
+    'x^2/3 + √(2)'
+    """
     if isinstance(expr, str):
         raise TypeError("plain() takes a SymPy object, not text (see readable_expression)")
     return readable(PlainTextPrinter().doprint(expr))

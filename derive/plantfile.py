@@ -85,7 +85,15 @@ def gain_symbols() -> tuple[sympy.Symbol, sympy.Symbol, sympy.Symbol]:
 
 
 def check_name(name: object, what: str = "parameters") -> str:
-    """``name`` if it is an acceptable parameter name, else a one-line :class:`InputError`."""
+    """``name`` if it is an acceptable parameter name, else a one-line :class:`InputError`.
+
+    Parameters
+    ----------
+    name : object
+        The candidate name.
+    what : str, optional
+        Where the name appears, for the error message.
+    """
     if not isinstance(name, str):
         raise InputError(f"{what}: a parameter name must be text, got {type(name).__name__}")
     shown = name if len(name) <= 40 else name[:40] + "..."
@@ -108,7 +116,22 @@ def check_name(name: object, what: str = "parameters") -> str:
 def parse_expression(text: object, names: tuple[str, ...], *, what: str) -> sympy.Poly:
     """``text`` as a polynomial in ``s`` and the parameters ``names`` (a ``sympy.Poly`` over QQ
     in the generators ``(s, *names)``): the grammar and limits of :mod:`derive.parse`, the
-    declared names allowed besides ``s``, numbers glued to names (``2K``) refused."""
+    declared names allowed besides ``s``, numbers glued to names (``2K``) refused.
+
+    Parameters
+    ----------
+    text : object
+        The polynomial's text.
+    names : tuple of str
+        The declared parameter names.
+    what : str
+        The name of the input in error messages (``"plant.num"``).
+
+    Examples
+    --------
+    >>> parse_expression("2*K*s + 1", ("K",), what="plant.num")
+    Poly(2*s*K + 1, s, K, domain='QQ')
+    """
     if not isinstance(text, str):
         raise InputError(f"{what}: expected text (a polynomial in s and the parameters), got "
                          f"{type(text).__name__}")
@@ -160,17 +183,38 @@ class PlantExpressions:
         return len(self.den) - 1
 
     def symbol(self, name: str) -> sympy.Symbol:
+        """The SymPy symbol of parameter ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A declared parameter name.
+        """
         return self.symbols[self.names.index(name)]
 
     def num_expr(self) -> sympy.Expr:
+        """The numerator as an expression in ``s`` and the parameters."""
         return _expr(self.num)
 
     def den_expr(self) -> sympy.Expr:
+        """The denominator as an expression in ``s`` and the parameters."""
         return _expr(self.den)
 
     def substituted(self, values: dict) -> tuple[list[sympy.Expr], list[sympy.Expr]]:
         """``(num, den)`` coefficients (highest first) with ``values`` ``{name: number}``
-        substituted exactly (leading zeros kept: the caller checks the degrees)."""
+        substituted exactly (leading zeros kept: the caller checks the degrees).
+
+        Parameters
+        ----------
+        values : dict
+            ``{name: number}`` for the parameters.
+
+        Examples
+        --------
+        >>> pe = plant_expressions("K", "J*s^2 + s", ("K", "J"))
+        >>> pe.substituted({"K": 2, "J": 1})
+        ([2], [1, 1, 0])
+        """
         sub = {self.symbol(k): sympy.Rational(v) for k, v in values.items()}
         return ([sympy.expand(c.xreplace(sub)) for c in self.num],
                 [sympy.expand(c.xreplace(sub)) for c in self.den])
@@ -196,7 +240,27 @@ def plant_expressions(num_text: object, den_text: object, names, *,
     undeclared name, a zero numerator, a denominator without ``s`` (order 0), an order above
     ``max_order``, a coefficient of degree above :data:`MAX_PARAMETER_DEGREE` in a parameter,
     and a numerator of higher degree in ``s`` than the denominator (improper for every value of
-    the parameters: its leading coefficient would have to vanish identically)."""
+    the parameters: its leading coefficient would have to vanish identically).
+
+    Parameters
+    ----------
+    num_text, den_text : object
+        The numerator and denominator texts, polynomials in ``s`` and the parameters.
+    names : iterable of str
+        The declared parameter names.
+    max_order : int, optional
+        The largest denominator degree in ``s``.
+
+    Returns
+    -------
+    PlantExpressions
+
+    Examples
+    --------
+    >>> pe = plant_expressions("K", "J*s^2 + s", ("K", "J"))
+    >>> pe.num_expr(), pe.den_expr()
+    (K, J*s**2 + s)
+    """
     names = tuple(names)
     if len(names) > MAX_PARAMETERS:
         raise InputError(f"parameters: {len(names)} parameters declared (at most "
@@ -232,7 +296,13 @@ def plant_expressions(num_text: object, den_text: object, names, *,
 def common_factor(pe: PlantExpressions) -> sympy.Expr:
     """The greatest common divisor of ``num`` and ``den`` (as polynomials in ``s`` and the
     parameters) that contains ``s``, or ``1``: a pole-zero cancellation the loop polynomial
-    keeps as a closed-loop pole whatever the PID (a hidden mode)."""
+    keeps as a closed-loop pole whatever the PID (a hidden mode).
+
+    Parameters
+    ----------
+    pe : PlantExpressions
+        The plant.
+    """
     g = sympy.gcd(sympy.Poly(pe.num_expr(), S, *pe.symbols),
                   sympy.Poly(pe.den_expr(), S, *pe.symbols))
     if g.degree(S) < 1:
@@ -243,7 +313,15 @@ def common_factor(pe: PlantExpressions) -> sympy.Expr:
 def loop_coefficients(pe: PlantExpressions, Kp=None, Ki=None, Kd=None) -> list[sympy.Expr]:
     """The PID loop's characteristic polynomial ``s den + num (Kd s^2 + Kp s + Ki)`` (3.19),
     coefficients **constant term first**, polynomials in the parameters; a gain left ``None``
-    is the symbol of :func:`gain_symbols`."""
+    is the symbol of :func:`gain_symbols`.
+
+    Parameters
+    ----------
+    pe : PlantExpressions
+        The plant.
+    Kp, Ki, Kd : number or sympy.Expr, optional
+        The PID gains (symbols when ``None``).
+    """
     gains = [g if v is None else v for g, v in zip(_GAINS, (Kp, Ki, Kd), strict=True)]
     poly = pid_loop_polynomial(list(pe.num), list(pe.den), *gains, s=S)
     return [sympy.expand(c) for c in reversed(poly.all_coeffs())]
@@ -257,7 +335,17 @@ def check_box(pe: PlantExpressions, nominal: dict, box: dict) -> None:
     ``den`` must not vanish anywhere in the box (else the order drops and the plant may become
     improper there): decided by its exact range (:func:`derive.worst_case.box_extremes`); a
     range known only as an enclosure that contains 0 is refused too ("may vanish").  Raises
-    :class:`InputError` (``plant.den: ...``, ``plant.num: ...``)."""
+    :class:`InputError` (``plant.den: ...``, ``plant.num: ...``).
+
+    Parameters
+    ----------
+    pe : PlantExpressions
+        The plant.
+    nominal : dict
+        ``{name: exact number}`` for every declared parameter.
+    box : dict
+        ``{name: (lo, hi)}`` for the uncertain parameters.
+    """
     sym_box = {}
     for name in pe.names:
         x = pe.symbol(name)

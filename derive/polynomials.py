@@ -49,6 +49,17 @@ def poly_from_coeffs(coeffs: Sequence[Any] | sympy.Poly, s: sympy.Symbol | None 
     """``sympy.Poly`` in ``s`` from coefficients, highest power first (numbers or expressions).
 
     A univariate ``Poly`` (in any generator) is re-expressed in ``s``.
+
+    Parameters
+    ----------
+    coeffs : sequence or sympy.Poly
+        The coefficients, highest power first, or a univariate ``Poly``.
+    s : sympy.Symbol, optional
+        The variable (``Symbol("s")`` when ``None``).
+
+    Returns
+    -------
+    sympy.Poly
     """
     s = _symbol(s)
     if isinstance(coeffs, sympy.Poly):
@@ -80,6 +91,27 @@ def pid_loop_polynomial(
     expressions) under the parallel PID ``Kp + Ki/s + Kd s`` in unity feedback; (3.19) for an
     all-pole plant, (3.49) for order 2, (3.61) for order 4.  Gains may be numbers or symbols.
     ``den`` need not be monic; the result is not normalised.
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first (numbers or SymPy expressions).
+    Kp, Ki, Kd : number or sympy.Expr
+        The parallel PID gains.
+    s : sympy.Symbol, optional
+        The Laplace variable (``Symbol("s")`` when ``None``).
+
+    Returns
+    -------
+    sympy.Poly
+        ``s den(s) + num(s) (Kd s^2 + Kp s + Ki)`` in ``s``.
+
+    Examples
+    --------
+    The plant ``1/(s+1)^2`` under ``Kp = 1, Ki = 2, Kd = 3``:
+
+    >>> pid_loop_polynomial([1], [1, 2, 1], 1, 2, 3).all_coeffs()
+    [1, 5, 2, 2]
     """
     s = _symbol(s)
     n = poly_from_coeffs(num, s).as_expr()
@@ -99,7 +131,21 @@ def pi_loop_polynomial(
     Ki: Any,
     s: sympy.Symbol | None = None,
 ) -> sympy.Poly:
-    """``s*den(s) + num(s)*(Kp s + Ki)``: :func:`pid_loop_polynomial` with ``Kd = 0`` (PI loop)."""
+    """``s*den(s) + num(s)*(Kp s + Ki)``: :func:`pid_loop_polynomial` with ``Kd = 0`` (PI loop).
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+    Kp, Ki : number or sympy.Expr
+        The PI gains.
+    s : sympy.Symbol, optional
+        The Laplace variable (``Symbol("s")`` when ``None``).
+
+    Returns
+    -------
+    sympy.Poly
+    """
     return pid_loop_polynomial(num, den, Kp, Ki, 0, s)
 
 
@@ -110,6 +156,23 @@ def coeffs_low_first(poly: sympy.Poly | Sequence[Any], degree: int | None = None
     ``poly`` is a ``sympy.Poly`` or a coefficient sequence (highest power first).  ``degree``
     defaults to the degree of ``poly``; a ``degree`` below it raises ``ValueError`` (the
     dropped coefficients would be lost silently).
+
+    Parameters
+    ----------
+    poly : sympy.Poly or sequence
+        The polynomial, or its coefficients highest power first.
+    degree : int, optional
+        The highest power returned (the degree of ``poly`` when ``None``).
+
+    Returns
+    -------
+    list
+        ``[c_0, c_1, ..., c_degree]``.
+
+    Examples
+    --------
+    >>> coeffs_low_first([1, 2, 3], 4)
+    [3, 2, 1, 0, 0]
     """
     if isinstance(poly, sympy.Poly):
         high_first = list(poly.all_coeffs())
@@ -134,6 +197,23 @@ def poly_from_roots(roots: Iterable[Any], s: sympy.Symbol | None = None) -> symp
     With the thesis's positive pole magnitudes ``lambda_i`` ((3.16), (3.30):
     ``prod (s + lambda_i)``) pass ``roots = [-lambda_i]``.  Complex roots are allowed (give
     conjugate pairs for real coefficients).
+
+    Parameters
+    ----------
+    roots : iterable
+        The roots ``r_i`` (numbers or expressions).
+    s : sympy.Symbol, optional
+        The variable (``Symbol("s")`` when ``None``).
+
+    Returns
+    -------
+    sympy.Poly
+        The monic polynomial with these roots.
+
+    Examples
+    --------
+    >>> poly_from_roots([-1, -2]).all_coeffs()
+    [1, 3, 2]
     """
     s = _symbol(s)
     expr = sympy.Integer(1)
@@ -160,6 +240,27 @@ def plant_coefficients(plant: Any, *, symbolic: Iterable[str] | None = None,
     A python-control system is numeric and ``derive`` does not import python-control: convert it
     first, ``Plant(*as_num_den(G))`` (:func:`numeric.plant_input.as_num_den`; the floats' exact
     values).  Anything else raises a one-line :class:`InputError`.
+
+    Parameters
+    ----------
+    plant : object
+        A plant file, a :class:`derive.plantfile.PlantExpressions`, a :class:`derive.parse.Plant`
+        or an object with ``num`` and ``den`` coefficient sequences.
+    symbolic : iterable of str, optional
+        For a plant file: the parameters kept as symbols (all when ``None``).
+    what : str, optional
+        The name of the input in error messages.
+
+    Returns
+    -------
+    tuple of list
+        ``(num, den)``, highest power first.
+
+    Examples
+    --------
+    >>> from derive.parse import parse_plant
+    >>> plant_coefficients(parse_plant("1", "(s+1)*(s+2)"))
+    ([1], [1, 3, 2])
     """
     if type(plant).__module__.split(".")[0] == "control":
         raise InputError(f"{what}: a python-control system is numeric; convert it first, "

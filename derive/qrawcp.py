@@ -75,7 +75,18 @@ GAINS = ("L", "Kp", "Ki", "Kd")
 @functools.cache
 def plant_symbols(n: int) -> SimpleNamespace:
     """Symbols for order n: ``a`` (a0..a_{n-1}), ``c`` (c0..c_{n-1}), ``b0``, ``L``, ``lam``,
-    ``Kp``, ``Ki``, ``Kd``, ``delta``, ``r``."""
+    ``Kp``, ``Ki``, ``Kd``, ``delta``, ``r``.
+
+    Parameters
+    ----------
+    n : int
+        The plant order.
+
+    Examples
+    --------
+    >>> plant_symbols(2).a
+    (a0, a1)
+    """
     return SimpleNamespace(
         n=n,
         a=sympy.symbols(f"a0:{n}", real=True),
@@ -95,14 +106,33 @@ def plant_symbols(n: int) -> SimpleNamespace:
 @functools.cache
 def numerator_symbols(m: int) -> tuple:
     """``(b0, b1, ..., b_m)``: the numerator coefficients, low power first (``b0`` is the symbol
-    of :func:`plant_symbols`, the all-pole plant's gain)."""
+    of :func:`plant_symbols`, the all-pole plant's gain).
+
+    Parameters
+    ----------
+    m : int
+        The numerator degree.
+    """
     return tuple(sympy.Symbol(f"b{k}", real=True) for k in range(m + 1))
 
 
 @not_derivation("an accessor of the module's SymPy symbols")
 @functools.cache
 def P_symbols(n: int) -> sympy.Matrix:
-    """The symmetric Riccati solution ``P`` with entries ``p_jk`` (1-based, ``p_jk = p_kj``)."""
+    """The symmetric Riccati solution ``P`` with entries ``p_jk`` (1-based, ``p_jk = p_kj``).
+
+    Parameters
+    ----------
+    n : int
+        The order (P is n x n).
+
+    Examples
+    --------
+    >>> P_symbols(2)
+    Matrix([
+    [p11, p12],
+    [p12, p22]])
+    """
     def entry(i, j):
         lo, hi = min(i, j) + 1, max(i, j) + 1
         return sympy.Symbol(f"p{lo}{hi}" if n < 10 else f"p{lo}_{hi}", real=True)
@@ -141,7 +171,13 @@ class Matching:
 
     def latex(self, staged: bool = True) -> dict[str, str]:
         """{name: LaTeX of the right-hand side}; ``staged`` writes the gains in terms of L.
-        Also ``residual_s<j>`` for every unmatched power.  (Cached: a fresh dict each call.)"""
+        Also ``residual_s<j>`` for every unmatched power.  (Cached: a fresh dict each call.)
+
+        Parameters
+        ----------
+        staged : bool, optional
+            Write the gains in terms of ``L`` (else in the plant's symbols).
+        """
         return dict(_latex(self, bool(staged)))
 
 
@@ -208,6 +244,29 @@ def matching(n: int, rule: str, pi: bool = False, m: int = 0) -> Matching:
     apply to this order (``kd`` needs n = 2 unless ``pi``; ``coefficient`` needs n >= 3 unless
     ``pi``; ``s3`` needs n >= 3 unless ``pi``) and for a biproper plant (``m = n``) without
     ``pi``.
+
+    Parameters
+    ----------
+    n : int
+        The plant order (>= 2).
+    rule : str
+        The rule for the compensating pole, one of :data:`RULES`.
+    pi : bool, optional
+        The PI design (else PID).
+    m : int, optional
+        The numerator degree (0: an all-pole plant).
+
+    Returns
+    -------
+    Matching
+
+    Examples
+    --------
+    Order 2 with ``K_d`` given (3.49)-(3.54):
+
+    >>> m = matching(2, "kd")
+    >>> m.formulas["lam"], m.matched
+    (-K_d*b0 - a1 + c1, (0, 1, 2))
     """
     if not isinstance(n, int) or isinstance(n, bool) or n < 2:
         raise InputError(f"QRAWCP needs a plant of order >= 2 (got {n})")
@@ -433,6 +492,13 @@ def in_terms_of_P(m: Matching, staged: bool = False) -> dict[str, sympy.Expr]:
     """The matching's formulas with ``c_i = a_i + p_{i+1,n}/r`` substituted (for the report).
 
     For n = 2, rule kd this is the corrected (3.53)-(3.54); for n = 4, rule s3, (3.63).
+
+    Parameters
+    ----------
+    m : Matching
+        A matching (:func:`matching`).
+    staged : bool, optional
+        Write the gains in terms of ``L``.
     """
     sub = _c_to_P(m.n)
     src = m.staged if staged else m.formulas
@@ -444,7 +510,13 @@ def in_terms_of_P(m: Matching, staged: bool = False) -> dict[str, sympy.Expr]:
     equations=("3.18", "3.52", "3.62"),
 )
 def target_in_terms_of_P(n: int) -> dict[int, sympy.Expr]:
-    """Target coefficients (3.18)/(3.52)/(3.62) with the c_i written through P."""
+    """Target coefficients (3.18)/(3.52)/(3.62) with the c_i written through P.
+
+    Parameters
+    ----------
+    n : int
+        The plant order.
+    """
     S = plant_symbols(n)
     sub = _c_to_P(n)
     return {j: sympy.expand(v.subs(sub)) for j, v in _target(S).items()}

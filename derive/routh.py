@@ -247,7 +247,17 @@ class RouthArray:
         return not self.events
 
     def row(self, power: int) -> list[sympy.Expr]:
-        """The row of ``s^power``."""
+        """The row of ``s^power``.
+
+        Parameters
+        ----------
+        power : int
+            The power ``k`` of the row's ``s^k`` (0 .. degree).
+
+        Returns
+        -------
+        list of sympy.Expr
+        """
         if not 0 <= power <= self.degree:
             raise InputError(f"no row s^{power} in a degree-{self.degree} array")
         return self.rows[self.degree - power]
@@ -263,6 +273,16 @@ class RouthArray:
         With ``subs`` the *polynomial* is substituted first and its array recomputed (a
         substitution can create zero pivots the symbolic array does not have).  Raises
         :class:`InputError` when a sign depends on a remaining symbol.
+
+        Parameters
+        ----------
+        subs : dict, optional
+            Values for the coefficients' symbols ({symbol: value}).
+
+        Returns
+        -------
+        list of int
+            One sign per row, ``s^n`` first.
         """
         if subs:
             return self.substituted(subs).first_column_signs()
@@ -270,7 +290,17 @@ class RouthArray:
 
     def substituted(self, subs: dict) -> RouthArray:
         """The array of the polynomial after the substitution ``subs`` (exact: floats become
-        rationals)."""
+        rationals).
+
+        Parameters
+        ----------
+        subs : dict
+            Values for the coefficients' symbols ({symbol: value}).
+
+        Returns
+        -------
+        RouthArray
+        """
         subs = {_symbol(k): _exact(v) for k, v in subs.items()}
         coeffs = [sympy.cancel(c.subs(subs)) for c in self.coeffs]
         return routh_array(coeffs, s=self.s, eps=self.eps)
@@ -282,14 +312,34 @@ class RouthArray:
         This is the number of right-half-plane roots when ``gcd(p(s), p(-s))`` is constant (no
         roots symmetric about the origin, none on the imaginary axis), not in general: for
         ``(s + 1)(s^2 + 1)(s^2 - s + 3)`` the epsilon method gives 4 sign changes for 2 such
-        roots.  :meth:`root_counts` is exact for every polynomial."""
+        roots.  :meth:`root_counts` is exact for every polynomial.
+
+        Parameters
+        ----------
+        subs : dict, optional
+            Values for the coefficients' symbols ({symbol: value}).
+
+        Returns
+        -------
+        int
+        """
         signs = self.first_column_signs(subs)
         if 0 in signs:  # pragma: no cover - pivots are never zero after the rules
             raise InputError("a first-column entry is zero in the limit")
         return sum(1 for a, b in pairwise(signs) if a != b)
 
     def is_hurwitz(self, subs: dict | None = None) -> bool:
-        """True when every root is in the open left half plane (regular array, no sign change)."""
+        """True when every root is in the open left half plane (regular array, no sign change).
+
+        Parameters
+        ----------
+        subs : dict, optional
+            Values for the coefficients' symbols ({symbol: value}).
+
+        Returns
+        -------
+        bool
+        """
         arr = self.substituted(subs) if subs else self
         if not arr.regular:
             return False
@@ -297,6 +347,7 @@ class RouthArray:
         return all(x == signs[0] for x in signs)
 
     def to_json(self) -> dict:
+        """The array as a JSON-ready dict (first column and rows as strings, the events)."""
         return {
             "degree": self.degree,
             "first_column": [str(c) for c in self.first_column],
@@ -701,6 +752,29 @@ def routh_array(poly: Any, s: sympy.Symbol | None = None,
     ``eps``), in lowest terms unless :attr:`RouthArray.lowest_terms` is False (very large
     many-symbol entries, see :data:`GCD_TERMS`).  They are computed fraction-free
     (:func:`_build`), so a table in many symbols needs no gcd while it is built.
+
+    Parameters
+    ----------
+    poly : object
+        Coefficients (highest power first), a ``Poly`` or an expression in ``s``.
+    s : sympy.Symbol, optional
+        The variable (``Symbol("s")`` when ``None``).
+    eps : sympy.Symbol, optional
+        The symbol that replaces a zero pivot.
+
+    Returns
+    -------
+    RouthArray
+
+    Examples
+    --------
+    ``(s + 3)(s^2 + 2)`` has a zero row, replaced from the auxiliary polynomial ``3 s^2 + 6``:
+
+    >>> a = routh_array([1, 3, 2, 6])
+    >>> a.rows
+    [[1, 2], [3, 6], [6], [6]]
+    >>> a.is_hurwitz()
+    False
     """
     coeffs, s = _coefficients(poly, s)
     try:
@@ -816,7 +890,24 @@ def _build(coeffs: list[sympy.Expr], s: sympy.Symbol, eps: sympy.Symbol,
 
 @verified_by("tests/test_routh.py::test_k_family_third_order", equations=("5.26",))
 def test_function(poly: Any, s: sympy.Symbol | None = None) -> sympy.Expr:
-    """Krishnamurthi's test function: the ``s^1``-row entry of the Routh array (5.26)."""
+    """Krishnamurthi's test function: the ``s^1``-row entry of the Routh array (5.26).
+
+    Parameters
+    ----------
+    poly : object
+        Coefficients (highest power first), a ``Poly`` or an expression in ``s``.
+    s : sympy.Symbol, optional
+        The variable (``Symbol("s")`` when ``None``).
+
+    Returns
+    -------
+    sympy.Expr
+
+    Examples
+    --------
+    >>> test_function([1, 3, 2, 5])
+    1/3
+    """
     return routh_array(poly, s).test_function
 
 
@@ -857,6 +948,7 @@ class RootCounts:
         return self.rhp + self.lhp + self.imaginary_axis
 
     def to_json(self) -> dict:
+        """The counts as a JSON-ready dict (the common factor and its roots as strings)."""
         return {
             "rhp": self.rhp,
             "lhp": self.lhp,
@@ -893,6 +985,27 @@ def root_counts(poly: Any, s: sympy.Symbol | None = None, *,
     2. ``q = p / g`` has no root ``r`` with ``-r`` a root (none on the axis): its array has no
        zero row, and a zero pivot is a perturbation that moves no root across the axis, so the
        epsilon method counts its right-half-plane roots correctly (the sign changes).
+
+    Parameters
+    ----------
+    poly : object
+        The polynomial: rational coefficients highest power first, a ``Poly`` or an expression.
+    s : sympy.Symbol, optional
+        The variable (``Symbol("s")`` when ``None``).
+    eps : sympy.Symbol, optional
+        The symbol of the epsilon method.
+
+    Returns
+    -------
+    RootCounts
+
+    Examples
+    --------
+    ``(s + 1)(s^2 + 1)(s^2 - s + 3)``, where the epsilon method miscounts:
+
+    >>> c = root_counts([1, 0, 3, 3, 2, 3])
+    >>> c.rhp, c.lhp, c.imaginary_axis, c.array_sign_changes
+    (2, 1, 2, 4)
     """
     coeffs, s = _coefficients(poly, s)
     bad = [c for c in coeffs if not c.is_Rational]
@@ -1172,7 +1285,35 @@ def routh_analysis(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None 
     object with ``pid=(Kp, Ki, Kd)``: then the PID loop polynomial (3.19) of the plant, e.g.
     ``routh_analysis(plant_file, "J", pid=(Kp, Ki, Kd))`` (the file's other parameters at
     nominal, as ``pidkit plant analyse`` does) or ``routh_analysis(parse_plant("1",
-    "(s+1)*(s+2)"), "Ki", pid=(0, "Ki", 0))`` (a gain as the parameter: ``0 < Ki < 6``)."""
+    "(s+1)*(s+2)"), "Ki", pid=(0, "Ki", 0))`` (a gain as the parameter: ``0 < Ki < 6``).
+
+    Parameters
+    ----------
+    poly : object
+        The polynomial in ``s`` and ``param``: coefficients (highest power first), a ``Poly`` or
+        expression, text, or a plant object with ``pid``.
+    param : sympy.Symbol or str
+        The free parameter.
+    s : sympy.Symbol, optional
+        The Laplace variable (``Symbol("s")`` when ``None``).
+    eps : sympy.Symbol, optional
+        The symbol of the epsilon method.
+    pid : tuple, optional
+        ``(Kp, Ki, Kd)`` when ``poly`` is a plant object (numbers, or the name ``param``).
+
+    Returns
+    -------
+    RouthAnalysis
+
+    Examples
+    --------
+    >>> r = routh_analysis("s^3 + 3*s^2 + 2*s + K", "K")
+    >>> r.critical_values, r.stable_intervals
+    ([6], [(0, 6)])
+    >>> from derive.parse import parse_plant
+    >>> routh_analysis(parse_plant("1", "(s+1)*(s+2)"), "Ki", pid=(0, "Ki", 0)).stable_intervals
+    [(0, 6)]
+    """
     poly, param, s = _param_poly(poly, param, s, pid)
     coeffs, s, param, common = _param_coeffs(poly, param, s)
     if len(coeffs) < 2:
@@ -1204,6 +1345,28 @@ def critical_values(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | None
     When the ``s^1`` entry contains ε (a zero pivot above it) the lowest-order coefficient in
     ε is used; an identically zero ``s^1`` row (auxiliary rule there) gives ``[]``.  ``poly``
     and ``pid`` as in :func:`routh_analysis` (text, or a plant object with its PID).
+
+    Parameters
+    ----------
+    poly : object
+        The polynomial (coefficients, a ``Poly``, an expression, text or a plant with ``pid``).
+    param : sympy.Symbol or str
+        The free parameter.
+    s : sympy.Symbol, optional
+        The Laplace variable (``Symbol("s")`` when ``None``).
+    eps : sympy.Symbol, optional
+        The symbol of the epsilon method.
+    pid : tuple, optional
+        ``(Kp, Ki, Kd)`` when ``poly`` is a plant object (numbers, or the name ``param``).
+
+    Returns
+    -------
+    list of sympy.Expr
+
+    Examples
+    --------
+    >>> critical_values("s^3 + 3*s^2 + 2*s + K", "K")
+    [6]
     """
     poly, param, s = _param_poly(poly, param, s, pid)
     coeffs, s, param, _common = _param_coeffs(poly, param, s)
@@ -1252,6 +1415,29 @@ def hurwitz_intervals(poly: Any, param: sympy.Symbol | str, s: sympy.Symbol | No
     Hurwitz for no value: the Hurwitz set is open, and the special case holds for all but
     finitely many values.  ``poly`` and ``pid`` as in :func:`routh_analysis` (text, or a plant
     object with its PID).
+
+    Parameters
+    ----------
+    poly : object
+        The polynomial (coefficients, a ``Poly``, an expression, text or a plant with ``pid``).
+    param : sympy.Symbol or str
+        The free parameter.
+    s : sympy.Symbol, optional
+        The Laplace variable (``Symbol("s")`` when ``None``).
+    eps : sympy.Symbol, optional
+        The symbol of the epsilon method.
+    pid : tuple, optional
+        ``(Kp, Ki, Kd)`` when ``poly`` is a plant object (numbers, or the name ``param``).
+
+    Returns
+    -------
+    list of tuple
+        The open intervals ``(lo, hi)``.
+
+    Examples
+    --------
+    >>> hurwitz_intervals("s^3 + 3*s^2 + 2*s + K", "K")
+    [(0, 6)]
     """
     poly, param, s = _param_poly(poly, param, s, pid)
     coeffs, s, param, common = _param_coeffs(poly, param, s)
@@ -1334,6 +1520,29 @@ def parse_param_poly(text: str, param: str, var: str = "s", *, what: str = "poly
     unknown names, a polynomial constant in ``var``, and every error of the grammar.
     ``max_degree``/``max_param_degree`` tighten the degree limits in ``var``/``param`` (the
     command line uses them to bound the cost of the symbolic array).
+
+    Parameters
+    ----------
+    text : str
+        The polynomial, e.g. ``"s^3 + 3*s^2 + 2*s + K"``.
+    param : str
+        The parameter's name.
+    var : str, optional
+        The polynomial's variable.
+    what : str, optional
+        The name of the input in error messages.
+    max_degree, max_param_degree : int, optional
+        The largest degree accepted in ``var`` and in ``param``.
+
+    Returns
+    -------
+    tuple
+        ``(coeffs, s, P)``.
+
+    Examples
+    --------
+    >>> parse_param_poly("s^2 + K*s + 1", "K")
+    ([1, K, 1], s, K)
     """
     if not isinstance(param, str) or not _IDENT_RE.match(param):
         raise InputError(f"the parameter name must be a simple identifier, got {param!r}")

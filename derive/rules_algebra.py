@@ -55,7 +55,18 @@ PLANT_SYMBOLS: dict[str, sp.Symbol] = {
 @not_derivation("reads one rule constant from the data")
 def constant(value) -> sp.Expr:
     """A rule constant from the data: int, float (read as the decimal it prints), ``"p/q"``,
-    ``"inf"`` or the name of a plant symbol (IMC numerators ``"b1"``/``"b2"``)."""
+    ``"inf"`` or the name of a plant symbol (IMC numerators ``"b1"``/``"b2"``).
+
+    Parameters
+    ----------
+    value : int, float or str
+        The constant as the rule file gives it.
+
+    Examples
+    --------
+    >>> constant(0.185), constant("1/3")
+    (37/200, 1/3)
+    """
     if isinstance(value, bool):
         raise InputError(f"rule constant {value!r} is not a number")
     if isinstance(value, int):
@@ -136,7 +147,13 @@ FORMS: dict[str, Form] = {f.name: f for f in [
     "builds the SymPy expression of a rule-table entry (data from numeric/rules/*.toml)"
 )
 def build(spec: Mapping) -> sp.Expr:
-    """SymPy expression of one term ``{form = ..., <constants>}`` (``nan`` for ``"none"``)."""
+    """SymPy expression of one term ``{form = ..., <constants>}`` (``nan`` for ``"none"``).
+
+    Parameters
+    ----------
+    spec : mapping
+        The term: ``{"form": name, <constants>}``.
+    """
     form = FORMS.get(spec.get("form", ""))
     if form is None:
         raise InputError(f"unknown rule form {spec.get('form')!r}")
@@ -149,7 +166,13 @@ def build(spec: Mapping) -> sp.Expr:
 
 @not_derivation("a rule form with unknown constants (input of match_constants)")
 def template(form_name: str) -> tuple[sp.Expr, dict[str, sp.Symbol]]:
-    """The form with unknown constants ``c_<name>`` (for :func:`match_constants`)."""
+    """The form with unknown constants ``c_<name>`` (for :func:`match_constants`).
+
+    Parameters
+    ----------
+    form_name : str
+        A key of :data:`FORMS`.
+    """
     form = FORMS[form_name]
     unknowns = {n: sp.Symbol(f"c_{n}", real=True) for n in form.constants}
     return form.build(unknowns), unknowns
@@ -167,6 +190,15 @@ def match_constants(expr: sp.Expr, form_name: str, subs: Mapping | None = None) 
     coefficients give polynomial equations in the unknown constants, solved by SymPy.
     ``subs`` fixes symbols first (e.g. ``{K: 1}``: Table 2.1 omits the process gain).
     Raises ``ValueError`` if ``expr`` cannot be written in that shape.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        The expression.
+    form_name : str
+        A key of :data:`FORMS`.
+    subs : mapping, optional
+        Symbols fixed before matching.
     """
     subs = dict(subs or {})
     tmpl, unknowns = template(form_name)
@@ -202,6 +234,13 @@ def render(spec: Mapping, names: Mapping[str, str] | None = None) -> str:
 
     ``names`` maps ``K T L a Kc Tc`` to the symbols a table uses (Table 2.3 writes ``G_p``,
     ``τ``, ``τ_d``).  A coefficient 1 in front of a symbol is dropped (``T/L``).
+
+    Parameters
+    ----------
+    spec : mapping
+        The term: ``{"form": name, <constants>}``.
+    names : mapping, optional
+        The symbols the table uses for ``K T L a Kc Tc``.
     """
     form = FORMS[spec["form"]]
     sym = {"K": "K", "T": "T", "L": "L", "a": "a", "Kc": "K_c", "Tc": "T_c"}

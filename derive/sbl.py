@@ -54,7 +54,13 @@ def _coeffs(p: Sequence) -> list[sp.Expr]:
 
 @not_derivation("builds an expression in s from a coefficient list")
 def poly(p: Sequence) -> sp.Expr:
-    """``p[0] s^n + ... + p[n]`` as an expression in ``s``."""
+    """``p[0] s^n + ... + p[n]`` as an expression in ``s``.
+
+    Parameters
+    ----------
+    p : sequence
+        The coefficients, highest power first.
+    """
     c = _coeffs(p)
     n = len(c) - 1
     return sp.Add(*[ci * s ** (n - i) for i, ci in enumerate(c)])
@@ -62,7 +68,18 @@ def poly(p: Sequence) -> sp.Expr:
 
 @verified_by("tests/test_derive_crosschecks.py::test_sbl_steps_numerically", equations=("2.23",))
 def even_odd(p: Sequence) -> tuple[sp.Expr, sp.Expr]:
-    """(2.23): ``(Pe(-w^2), Po(-w^2))`` with ``p(jw) = Pe(-w^2) + j w Po(-w^2)``."""
+    """(2.23): ``(Pe(-w^2), Po(-w^2))`` with ``p(jw) = Pe(-w^2) + j w Po(-w^2)``.
+
+    Parameters
+    ----------
+    p : sequence
+        The polynomial's coefficients, highest power first.
+
+    Examples
+    --------
+    >>> even_odd([1, 2, 1])
+    (1 - omega**2, 2)
+    """
     c = _coeffs(p)[::-1]  # low power first
     even = sum((c[k] * _u ** (k // 2) for k in range(0, len(c), 2)), sp.Integer(0))
     odd = sum((c[k] * _u ** (k // 2) for k in range(1, len(c), 2)), sp.Integer(0))
@@ -75,13 +92,25 @@ def even_odd(p: Sequence) -> tuple[sp.Expr, sp.Expr]:
     equations=("2.21", "2.22"),
 )
 def characteristic(num: Sequence, den: Sequence) -> sp.Expr:
-    """``Delta(s) = s D(s) + (Kd s^2 + Kp s + Ki) N(s)``: ``1 + C G = 0`` times ``s D``."""
+    """``Delta(s) = s D(s) + (Kd s^2 + Kp s + Ki) N(s)``: ``1 + C G = 0`` times ``s D``.
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+    """
     return sp.expand(s * poly(den) + (Kd * s**2 + Kp * s + Ki) * poly(num))
 
 
 @verified_by("tests/test_derive_crosschecks.py::test_sbl_steps_numerically", equations=("2.24",))
 def delta_jw(num: Sequence, den: Sequence) -> tuple[sp.Expr, sp.Expr]:
-    """(2.24): real and imaginary parts of ``Delta(jw)`` from the even/odd parts."""
+    """(2.24): real and imaginary parts of ``Delta(jw)`` from the even/odd parts.
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+    """
     ne, no = even_odd(num)
     de, do = even_odd(den)
     re = -(w**2) * do + Kd * (-(w**2) * ne) + Kp * (-(w**2) * no) + Ki * ne
@@ -91,7 +120,13 @@ def delta_jw(num: Sequence, den: Sequence) -> tuple[sp.Expr, sp.Expr]:
 
 @verified_by("tests/test_derive_crosschecks.py::test_sbl_steps_numerically", equations=("2.27",))
 def coefficients(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
-    """(2.27): ``P, Q, R, S, T, U, X, Y`` as expressions in ``omega``."""
+    """(2.27): ``P, Q, R, S, T, U, X, Y`` as expressions in ``omega``.
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+    """
     ne, no = even_odd(num)
     de, do = even_odd(den)
     return {
@@ -105,7 +140,13 @@ def coefficients(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     equations=("2.28", "2.29"),
 )
 def equations(num: Sequence, den: Sequence) -> tuple[sp.Eq, sp.Eq]:
-    """(2.28) and (2.29): ``Kp P + Ki Q + Kd R = X`` and ``Kp S + Ki T + Kd U = Y``."""
+    """(2.28) and (2.29): ``Kp P + Ki Q + Kd R = X`` and ``Kp S + Ki T + Kd U = Y``.
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+    """
     c = coefficients(num, den)
     return (
         sp.Eq(Kp * c["P"] + Ki * c["Q"] + Kd * c["R"], c["X"]),
@@ -129,6 +170,18 @@ def boundary_functions(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     """The corrected boundary ``{"Kp": Kp(omega), "Ki": Ki(omega, K_d)}`` for a fixed ``K_d``.
 
     Rational functions of ``omega`` (and ``K_d``), cancelled: ready for code generation.
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+
+    Examples
+    --------
+    For ``1/(s + 1)^2``:
+
+    >>> boundary_functions([1], [1, 2, 1])
+    {'Kp': omega**2 - 1, 'Ki': K_d*omega**2 + 2*omega**2}
     """
     c = coefficients(num, den)
     return _solve(c, c["X"] - Kd * c["R"], c["Y"] - Kd * c["U"])
@@ -139,7 +192,13 @@ def boundary_functions(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     equations=("2.30", "2.31"),
 )
 def printed_boundary(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
-    """(2.30)-(2.31) as printed: ``X`` and ``Y`` without the ``K_d`` terms (right for Kd = 0)."""
+    """(2.30)-(2.31) as printed: ``X`` and ``Y`` without the ``K_d`` terms (right for Kd = 0).
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+    """
     c = coefficients(num, den)
     return _solve(c, c["X"], c["Y"])
 
@@ -150,7 +209,13 @@ def printed_boundary(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
 )
 def closed_form(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
     """The simplified boundary: ``Kp = -(w^2 Do No + De Ne)/|N|^2``,
-    ``Ki = w^2 (Do Ne - De No)/|N|^2 + Kd w^2`` (equal to :func:`boundary_functions`)."""
+    ``Ki = w^2 (Do Ne - De No)/|N|^2 + Kd w^2`` (equal to :func:`boundary_functions`).
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+    """
     ne, no = even_odd(num)
     de, do = even_odd(den)
     mag = ne**2 + w**2 * no**2
@@ -167,7 +232,18 @@ def closed_form(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
 )
 def check_boundary(num: Sequence, den: Sequence) -> bool:
     """Substituting the boundary into ``Delta(jw)`` gives 0 (real and imaginary parts), the
-    simplified form equals the solved one, and the printed form is right at ``Kd = 0``."""
+    simplified form equals the solved one, and the printed form is right at ``Kd = 0``.
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+
+    Examples
+    --------
+    >>> check_boundary([1], [1, 2, 1])
+    True
+    """
     b = boundary_functions(num, den)
     re, im = delta_jw(num, den)
     ok = all(sp.cancel(part.subs({Kp: b["Kp"], Ki: b["Ki"]})) == 0 for part in (re, im))
@@ -185,6 +261,17 @@ def check_boundary(num: Sequence, den: Sequence) -> bool:
     equations=("2.30", "2.31"),
 )
 def printed_discrepancy(num: Sequence, den: Sequence) -> dict[str, sp.Expr]:
-    """corrected minus printed: ``Kp`` 0 (``Kd`` cancels), ``Ki`` ``Kd omega^2``."""
+    """corrected minus printed: ``Kp`` 0 (``Kd`` cancels), ``Ki`` ``Kd omega^2``.
+
+    Parameters
+    ----------
+    num, den : sequence
+        The plant's coefficients, highest power first.
+
+    Examples
+    --------
+    >>> printed_discrepancy([1], [1, 2, 1])
+    {'Kp': 0, 'Ki': K_d*omega**2}
+    """
     b, pr = boundary_functions(num, den), printed_boundary(num, den)
     return {k: sp.factor(sp.cancel(b[k] - pr[k])) for k in ("Kp", "Ki")}

@@ -60,7 +60,13 @@ def simo_symbols() -> SimpleNamespace:
     equations=("3.36", "3.37", "3.38"),
 )
 def characteristic_polynomial() -> sympy.Poly:
-    """(3.36)-(3.38): ``s D1 D2 + b1 Nc1 D2 + b2 Nc2 D1`` as a Poly in s."""
+    """(3.36)-(3.38): ``s D1 D2 + b1 Nc1 D2 + b2 Nc2 D1`` as a Poly in s.
+
+    Examples
+    --------
+    >>> characteristic_polynomial().degree()
+    5
+    """
     S = simo_symbols()
     s = S.s
     kp1, ki1, kd1, kp2, ki2, kd2 = S.gains

@@ -116,7 +116,15 @@ def _block_plant(model: str, printed: bool = False) -> tuple[sympy.Expr, sympy.E
     equations=("6.1", "6.2", "6.3", "6.4"),
 )
 def block_plant(model: str, printed: bool = False) -> tuple[sympy.Expr, sympy.Expr]:
-    """``(num, den)`` of ``G_G G_T G_P`` (droop not closed) as expressions in ``s``."""
+    """``(num, den)`` of ``G_G G_T G_P`` (droop not closed) as expressions in ``s``.
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    printed : bool, optional
+        Keep the printed misprint (reheat only).
+    """
     return _block_plant(_model(model), printed)
 
 
@@ -135,7 +143,15 @@ def _coeffs(expr: sympy.Expr) -> tuple[sympy.Expr, ...]:
 def characteristic_polynomial(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]:
     """The thesis's worst-case polynomial before bounding: the denominator of the droop-closed
     plant (6.2)/(6.4)/(6.33), ``den + num/R``, divided by R -- coefficients constant term
-    first.  ``printed=True`` (reheat only) keeps the misprint ``c T_R + 1`` of (6.3)/(6.4)."""
+    first.  ``printed=True`` (reheat only) keeps the misprint ``c T_R + 1`` of (6.3)/(6.4).
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    printed : bool, optional
+        Keep the printed misprint (reheat only).
+    """
     num, den = block_plant(_model(model), printed)
     return _coeffs(den + num / SYMBOLS["R"])
 
@@ -149,7 +165,15 @@ def loop_polynomial(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]
     """The PID loop's characteristic polynomial divided by R: ``s (den + num/R) + num (K_d s^2
     + K_p s + K_i)`` (``1 + G C = 0`` with the droop-closed plant (6.1) ``G = R num/(R den +
     num)`` and ``C(s) = (K_d s^2 + K_p s + K_i)/s``; (6.15) times σ for the non-reheat plant);
-    coefficients constant term first, gains as the symbols K_p, K_i, K_d."""
+    coefficients constant term first, gains as the symbols K_p, K_i, K_d.
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    printed : bool, optional
+        Keep the printed misprint (reheat only).
+    """
     num, den = block_plant(_model(model), printed)
     Kp, Ki, Kd = GAIN_SYMBOLS
     R = SYMBOLS["R"]
@@ -159,7 +183,15 @@ def loop_polynomial(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]
 @verified_by("tests/test_worst_case.py::test_monotonicity_against_finite_differences")
 def monotonicity(expr: sympy.Expr, names) -> dict[str, int | None]:
     """``{name: +1 | -1 | 0 | None}``: the sign of ``d expr / d name`` for positive parameters
-    (``None``: SymPy cannot decide it -- then the extremes need not be at a vertex)."""
+    (``None``: SymPy cannot decide it -- then the extremes need not be at a vertex).
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        An expression in the LFC parameters (:data:`SYMBOLS`).
+    names : iterable of str
+        The parameters' names.
+    """
     out: dict[str, int | None] = {}
     expr = sympy.sympify(expr, strict=True)
     for name in names:
@@ -197,7 +229,13 @@ def _sign(e: sympy.Expr) -> int | None:
 
 @not_derivation("an accessor of the module's SymPy symbols")
 def interval_symbols(name: str) -> tuple[sympy.Symbol, sympy.Symbol]:
-    """``(name_lo, name_hi)``: positive symbols for the ends of a parameter's interval."""
+    """``(name_lo, name_hi)``: positive symbols for the ends of a parameter's interval.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name.
+    """
     return (sympy.Symbol(f"{name}_lo", positive=True), sympy.Symbol(f"{name}_hi", positive=True))
 
 
@@ -211,7 +249,21 @@ def symbolic_bounds(model: str, printed: bool = False) -> tuple[tuple, tuple]:
     parameter replaced by the end of its interval that minimises (maximises) it, by
     :func:`monotonicity` -- exact because every LFC coefficient is monotone in each parameter
     (:class:`ValueError` otherwise).  E.g. non-reheat ``s^0``: ``1 + K_P_lo/R_hi`` and
-    ``1 + K_P_hi/R_lo``."""
+    ``1 + K_P_hi/R_lo``.
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    printed : bool, optional
+        Keep the printed misprint (reheat only).
+
+    Examples
+    --------
+    >>> lower, upper = symbolic_bounds("nonreheat")
+    >>> lower[0], upper[0]
+    (K_P_lo/R_hi + 1, K_P_hi/R_lo + 1)
+    """
     names = PARAMETERS[_model(model)]
     lower, upper = [], []
     for e in characteristic_polynomial(model, printed):
@@ -230,7 +282,15 @@ def symbolic_bounds(model: str, printed: bool = False) -> tuple[tuple, tuple]:
 
 @verified_by("tests/test_worst_case.py::test_symbolic_g3_equals_numeric", equations=("6.11",))
 def symbolic_g3(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]:
-    """Theorem 6.1's g3 (constant term first) of :func:`symbolic_bounds`."""
+    """Theorem 6.1's g3 (constant term first) of :func:`symbolic_bounds`.
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    printed : bool, optional
+        Keep the printed misprint (reheat only).
+    """
     lower, upper = symbolic_bounds(model, printed)
     pat = g3_pattern(len(lower) - 1)
     return tuple(upper[k] if p == "u" else lower[k] for k, p in enumerate(pat))
@@ -239,7 +299,18 @@ def symbolic_g3(model: str, printed: bool = False) -> tuple[sympy.Expr, ...]:
 @verified_by("tests/test_worst_case.py::test_symbolic_g3_equals_numeric", equations=("6.11",))
 def g3_pattern(n: int) -> list[str]:
     """Theorem 6.1's g3 = δ^{+-} (6.11) for degree n: ``["u", "l", "l", "u", "u", ...]`` for
-    ``s^0 .. s^n`` -- the upper bound of the constant term, lower bounds of s and s^2, ..."""
+    ``s^0 .. s^n`` -- the upper bound of the constant term, lower bounds of s and s^2, ...
+
+    Parameters
+    ----------
+    n : int
+        The degree.
+
+    Examples
+    --------
+    >>> g3_pattern(3)
+    ['u', 'l', 'l', 'u']
+    """
     return dk.kharitonov_pattern("K3", n)
 
 
@@ -248,7 +319,13 @@ def g3_pattern(n: int) -> list[str]:
     equations=("6.9", "6.10", "6.11", "6.12"),
 )
 def kharitonov_polynomials(lower, upper) -> dict[str, sympy.Poly]:
-    """(6.9)-(6.12) of the coefficient box (constant term first): :mod:`derive.kharitonov`."""
+    """(6.9)-(6.12) of the coefficient box (constant term first): :mod:`derive.kharitonov`.
+
+    Parameters
+    ----------
+    lower, upper : sequence
+        The coefficient bounds, constant term first.
+    """
     return dk.kharitonov_polynomials(list(lower), list(upper), s)
 
 
@@ -300,6 +377,13 @@ def bernstein_coefficients(expr: sympy.Expr, box) -> tuple[list, tuple, dict]:
     Exact (rational arithmetic).  Properties used here: ``min b <= expr <= max b`` on the box,
     and the coefficients at the corner indices (every ``i_k`` in ``{0, n_k}``) are the values
     at the vertices.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        A polynomial in the box's symbols.
+    box : dict
+        ``{Symbol: (lo, hi)}``, exact ends.
     """
     expr = sympy.expand(sympy.sympify(expr, strict=True))
     varied, ends, fixed = _box_items(expr, box)
@@ -338,7 +422,27 @@ def bernstein_coefficients(expr: sympy.Expr, box) -> tuple[list, tuple, dict]:
 def box_sign(expr: sympy.Expr, box) -> int | None:
     """A certified sign of ``expr`` over the box: ``+1`` (``expr >= 0`` everywhere), ``-1``
     (``<= 0``), ``0`` (identically zero) or ``None`` (no certificate: the Bernstein coefficients
-    have both signs).  Exact; see :func:`bernstein_coefficients`."""
+    have both signs).  Exact; see :func:`bernstein_coefficients`.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        A polynomial in the box's symbols.
+    box : dict
+        ``{Symbol: (lo, hi)}``, exact ends.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> x = sympy.Symbol("x")
+    >>> box_sign(x**2 - x + 1, {x: (0, 2)}), box_sign(x - 1, {x: (0, 2)})
+    (1, None)
+
+    ``(x - 1)^2 >= 0`` gets no certificate over ``[0, 2]``: its Bernstein coefficients are
+    ``1, -1, 1``.
+
+    >>> box_sign((x - 1)**2, {x: (0, 2)})
+    """
     expr = sympy.expand(sympy.sympify(expr, strict=True))
     if expr == 0:
         return 0
@@ -357,7 +461,15 @@ def box_sign(expr: sympy.Expr, box) -> int | None:
 def box_monotonicity(expr: sympy.Expr, box) -> dict[sympy.Symbol, int | None]:
     """``{symbol: +1 | -1 | 0 | None}``: the certified sign of ``d expr / d symbol`` over the box
     (:func:`box_sign`) for every symbol of ``expr`` varied by the box (the general-box twin of
-    :func:`monotonicity`, which assumes positive symbols)."""
+    :func:`monotonicity`, which assumes positive symbols).
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        A polynomial in the box's symbols.
+    box : dict
+        ``{Symbol: (lo, hi)}``, exact ends.
+    """
     expr = sympy.expand(sympy.sympify(expr, strict=True))
     varied, _ends, _fixed = _box_items(expr, box)
     return {x: box_sign(sympy.diff(expr, x), box) for x in varied}
@@ -429,6 +541,27 @@ def box_extremes(expr: sympy.Expr, box, *, rtol: float = 1e-12) -> Extremes:
        :data:`MAX_SUBDIVISIONS` sub-boxes) until the corner condition holds (exact) or the gap
        between the outer bound and the best vertex value is below ``rtol`` of the scale:
        ``"Bernstein enclosure (outer bound, gap ...)"``, not exact.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        A polynomial in the box's symbols.
+    box : dict
+        ``{Symbol: (lo, hi)}``, exact ends.
+    rtol : float, optional
+        The relative gap at which the branch and bound stops (an enclosure, not exact).
+
+    Returns
+    -------
+    Extremes
+
+    Examples
+    --------
+    >>> import sympy
+    >>> x, y = sympy.symbols("x y")
+    >>> e = box_extremes(x*y - x, {x: (0, 2), y: (0, 3)})
+    >>> e.lower, e.upper, e.exact
+    (-2, 4, True)
     """
     expr = sympy.expand(sympy.sympify(expr, strict=True))
     varied, ends, fixed = _box_items(expr, box)

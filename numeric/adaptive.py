@@ -153,6 +153,7 @@ import numpy as np
 
 from derive.errors import InputError
 from numeric.plant_input import as_num_den, is_plant
+from numeric.response import Response
 from numeric.simulate import (
     PID,
     PIDBlock,
@@ -176,8 +177,9 @@ _MODEL = ("continuous loop, weights held over a sample; numeric.simulate's PID r
 
 
 @dataclass
-class AdaptiveResult:
-    """Result of :func:`simulate_adaptive` (shapes in the module docstring)."""
+class AdaptiveResult(Response):
+    """Result of :func:`simulate_adaptive` (shapes in the module docstring); a
+    :class:`numeric.response.Response` whose divergence is ``diverged_at`` (a sample, -1)."""
 
     t: np.ndarray
     y: np.ndarray
@@ -190,6 +192,13 @@ class AdaptiveResult:
     diverged_at: np.ndarray
     settings: dict = field(default_factory=dict)
 
+    SIGNALS = ("y", "i", "p", "e", "u", "w")
+    OUTPUTS = ("y",)
+    INPUTS = ("p",)
+
+    def _divergence_index(self):
+        return np.asarray(self.diverged_at, dtype=int).reshape(-1)
+
 
 def band_limited_white_noise(t, power: float = 0.01, sample_time: float = 1e-3,
                              seed: int = 23341) -> np.ndarray:
@@ -198,6 +207,26 @@ def band_limited_white_noise(t, power: float = 0.01, sample_time: float = 1e-3,
 
     The thesis's generator (MATLAB, seed 23341) cannot be reproduced; compare statistics over
     seeds (ERRATA).  numpy's ``default_rng(seed)`` is used.
+
+    Parameters
+    ----------
+    t : array_like
+        The time grid.
+    power : float, optional
+        The noise power (Simulink's "noise power").
+    sample_time : float, optional
+        How long each value is held.
+    seed : int, optional
+        The seed of ``numpy.random.default_rng``.
+
+    Examples
+    --------
+    >>> t = np.arange(0.0, 1.0, 1e-3)
+    >>> n = band_limited_white_noise(t, power=0.01, sample_time=1e-2, seed=1)
+    >>> len(set(n[:10].tolist())), bool(n[9] != n[10])     # held for 10 samples
+    (1, True)
+    >>> bool(np.array_equal(n, band_limited_white_noise(t, 0.01, 1e-2, seed=1)))
+    True
     """
     t = np.asarray(t, dtype=float)
     if not (np.isfinite(power) and power >= 0):
@@ -214,7 +243,30 @@ def flat_spot_increments(d_now, d_prev, steps: int, flat_eps: float = 0.5,
                          damping: float = 1.0) -> np.ndarray:
     """Iterate the flat-spot recursion (4.60) in increment form,
     ``Δ(t+1) = ρ [(1-ε) Δ(t) + ε Δ(t-1)]`` (ρ = ``damping``; ρ = 1 is (4.60) as printed),
-    from ``Δ(0) = d_now``, ``Δ(-1) = d_prev``; returns ``[steps + 1, ...]`` starting at d_now."""
+    from ``Δ(0) = d_now``, ``Δ(-1) = d_prev``; returns ``[steps + 1, ...]`` starting at d_now.
+
+    Parameters
+    ----------
+    d_now, d_prev : float or array_like
+        The increments ``Δ(0)``, ``Δ(-1)``.
+    steps : int
+        How many steps to iterate.
+    flat_eps : float, optional
+        The ε of (4.60), in (0, 1).
+    damping : float, optional
+        ρ in [0, 1] (1: (4.60) as printed).
+
+    Examples
+    --------
+    Undamped, ``Δ(t+1) + ε Δ(t)`` is invariant, so the increments tend to
+    ``(d_now + ε d_prev)/(1 + ε)`` (2/3 here), not to 0; with ρ = 0.9 they decay:
+
+    >>> d = flat_spot_increments(1.0, 0.0, 200, flat_eps=0.5, damping=1.0)
+    >>> d[:4].tolist(), round(float(d[-1]), 12)
+    ([1.0, 0.5, 0.75, 0.625], 0.666666666667)
+    >>> bool(abs(flat_spot_increments(1.0, 0.0, 200, 0.5, damping=0.9)[-1]) < 1e-5)
+    True
+    """
     out = [np.asarray(d_now, float)]
     prev = np.asarray(d_prev, float)
     for _ in range(int(steps)):
@@ -764,7 +816,60 @@ def simulate_adaptive(plants, candidates, t, *, alpha=1.0, w0=1.0, eps: float = 
                       input_delay=0, noise=None) -> AdaptiveResult:
     """Simulate the adaptive mixing ``i = sum_n w_n u_n`` (4.1) with the update (4.8)/(4.13)
     (``policy="raw"``) or the modified policy of Section 4.4 (``policy="modified"``), batched
-    over B cases.  See the module docstring for arguments and the model."""
+    over B cases.  See the module docstring for arguments and the model.
+
+    Parameters
+    ----------
+    plants : tuple or list of tuple
+        One strictly proper ``(num, den)``, or a list of B of them.
+    candidates : list
+        k controllers (:class:`numeric.simulate.PID` or proper ``(num, den)`` on e), shared
+        by every case, or a list of B such lists.
+    t : array_like
+        The uniform grid; its step is the weights' sample time.
+    alpha : float or array_like, optional
+        The learning rate (0: the fixed-sum loop); scalar or ``[B]``.
+    w0 : float or array_like, optional
+        The initial weights: scalar, ``[k]`` or ``[B, k]``.
+    eps : float, optional
+        Regularisation of the rate ratio, ``x y / (y^2 + eps^2)``.
+    clip : tuple of float, optional
+        The weight guard ``(w_min, w_max)``, applied after each update.
+    policy : {"raw", "modified"}, optional
+        The update (4.8)/(4.13), or the modified policy of Section 4.4 (module docstring).
+    median_window : int, optional
+        Samples of the gradient's median filter (modified policy).
+    flat_eps : float, optional
+        The ε of (4.60), in (0, 1) (modified policy).
+    damping : float, optional
+        ρ in [0, 1] of the flat-spot recursion (modified policy).
+    reference : float, array_like or callable, optional
+        Scalar, ``[nt]``, ``[B, nt]`` or a callable of t; linear between samples.
+    input_disturbance : float or array_like, optional
+        Added to the plant input, held over each sample: scalar, ``[nt]`` or ``[B, nt]``.
+    input_gain : float or array_like, optional
+        The plant input gain, scalar or ``[B]``.
+    input_delay : int or array_like, optional
+        The input delay in whole samples, int or ``[B]``.
+    noise : dict, optional
+        ``dict(power=..., sample_time=..., seeds=[...])``: one case per seed of
+        :func:`band_limited_white_noise` added to ``input_disturbance``.
+
+    Returns
+    -------
+    AdaptiveResult
+
+    Examples
+    --------
+    With ``alpha = 0`` two candidates are the loop of their sum (here a PID):
+
+    >>> from numeric.simulate import PID, simulate
+    >>> plant, t = ([1.0], [1.0, 1.0, 0.0]), np.linspace(0.0, 5.0, 501)
+    >>> r = simulate_adaptive(plant, [PID(2.0, 0.5, 0.0), PID(1.0, 0.0, 0.5)], t, alpha=0.0)
+    >>> fixed = simulate(plant, PID(3.0, 0.5, 0.5), t)
+    >>> r.y.shape, bool(np.allclose(r.y, fixed.y, atol=1e-12)), r.w[0, :, -1].tolist()
+    ((1, 501), True, [1.0, 1.0])
+    """
     t, dt = uniform_grid(t)
     nt = t.size
     dt = float(dt)
@@ -846,6 +951,29 @@ def simulate_adaptive_cips(C1, C2, t, *, params=None, set: str = "exact", theta0
     w2 the SBL-PID, (5.163)): :func:`simulate_adaptive_cips_designs`.
 
     Result: ``y``, ``e`` are ``[B, 2, nt]`` (x, θ); the rest as :func:`simulate_adaptive`.
+
+    Parameters
+    ----------
+    C1, C2 : numeric.simulate.PID
+        The cart-position loop and the angle loop (the two candidates).
+    t : array_like
+        The uniform grid.
+    params : Params, dict or None, optional
+        The CIPS parameters (default Table 5.1, :func:`numeric.cips.linear_model`).
+    set : {"exact", "approximated"}, optional
+        The coefficient set of :func:`numeric.cips.linear_model`.
+    theta0 : float or array_like, optional
+        The initial angle (rad).
+    x0 : float, optional
+        The initial cart position.
+    cost : tuple of float, optional
+        The weights of ``(x, θ)`` in the instantaneous cost (``(2, 2)``: ``θ^2 + x^2``).
+    kick : bool, optional
+        Start the derivative filters at 0 (else at steady state for the initial measurement).
+    alpha, w0, eps, clip, policy, median_window, flat_eps, damping : optional
+        The law and the policy, as :func:`simulate_adaptive`.
+    input_disturbance, input_gain, input_delay, noise : optional
+        The case inputs, as :func:`simulate_adaptive` (``input_delay`` in whole samples).
     """
     for c in (C1, C2):
         if not isinstance(c, PID):
@@ -877,6 +1005,25 @@ def simulate_adaptive_cips_designs(designs, t, *, params=None, set: str = "exact
     other keywords and the result as :func:`simulate_adaptive_cips`.  With ``alpha = 0`` and
     weights w this is the two-loop PID with the weighted summed gains (equal to
     :func:`numeric.cips.simulate_two_loop` to rounding; tested).
+
+    Parameters
+    ----------
+    designs : list of tuple
+        k pairs ``(C_x, C_θ)`` of :class:`numeric.simulate.PID` (``None``: an absent loop).
+    t : array_like
+        The uniform grid.
+    params, set : optional
+        The CIPS parameters and coefficient set, as :func:`simulate_adaptive_cips`.
+    model : {"thesis", "linearised"}, optional
+        The reduced plants of (5.149)-(5.150), or the exact linearisation without friction.
+    theta0 : float or array_like, optional
+        The initial angle (rad), scalar or ``[B]``.
+    x0, cost, kick : optional
+        As :func:`simulate_adaptive_cips`.
+    alpha, w0, eps, clip, policy, median_window, flat_eps, damping : optional
+        The law and the policy, as :func:`simulate_adaptive`.
+    input_disturbance, input_gain, input_delay, noise : optional
+        The case inputs, as :func:`simulate_adaptive` (``input_delay`` in whole samples).
     """
     designs = list(designs)
     if not designs:
@@ -1083,6 +1230,42 @@ def simulate_adaptive_mimo(A, B, C, candidates, t, *, measure, cost=None, E=None
     Result (:class:`AdaptiveResult`): ``y``, ``e`` [B, ny, nt]; ``i``, ``p`` [B, m, nt] (no
     gain or delay: p = i); ``u`` [B, k, m, nt]; ``w`` [B, k, nt]; ``discarded``, ``diverged_at``
     [B]; ``settings`` (also ``measure`` and the cost matrix ``cost``).
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        The plant ``x' = A x + B p``, ``y = C x``: ``[nx, nx]``, ``[nx, m]``, ``[ny, nx]``.
+    candidates : list
+        k controllers used in every area, or m lists of k.
+    t : array_like
+        The uniform grid.
+    measure : sequence of int
+        Per area, the output its controllers measure (keyword only, as all below).
+    cost : sequence of int or array_like, optional
+        The instantaneous cost: ``None``, m output indices or an ``[m, ny]`` weight matrix.
+    E : array_like, optional
+        ``[nx, nd]``: the exogenous inputs' matrix.
+    disturbance : float or array_like, optional
+        d: scalar, ``[nt]``, ``[nd, nt]`` or ``[B, nd, nt]``, held over each sample.
+    reference : float or array_like, optional
+        Scalar, ``[nt]``, ``[ny, nt]`` or ``[B, ny, nt]``, linear between samples.
+    x0 : array_like, optional
+        The initial plant state (default 0).
+    alpha, w0, eps, clip, policy, median_window, flat_eps, damping : optional
+        The law and the policy, as :func:`simulate_adaptive`.
+
+    Examples
+    --------
+    One input: the law and the loop of :func:`simulate_adaptive` (``alpha = 0``: the loop of
+    the candidates' sum).
+
+    >>> from numeric.simulate import PID
+    >>> A, B, C = [[0.0, 1.0], [0.0, -1.0]], [[0.0], [1.0]], [[1.0, 0.0]]   # 1/(s^2 + s)
+    >>> t, pids = np.linspace(0.0, 5.0, 501), [PID(2.0, 0.5, 0.0), PID(1.0, 0.0, 0.5)]
+    >>> mimo = simulate_adaptive_mimo(A, B, C, pids, t, measure=[0], reference=1.0, alpha=0.0)
+    >>> siso = simulate_adaptive(([1.0], [1.0, 1.0, 0.0]), pids, t, alpha=0.0)
+    >>> mimo.y.shape, bool(np.allclose(mimo.y[:, 0], siso.y, atol=1e-10))
+    ((1, 1, 501), True)
     """
     t, dt = uniform_grid(t)
     nt = t.size
@@ -1143,13 +1326,29 @@ def lfc_state_space(params) -> dict:
     ``Δf_i' = (K_P,i (ΔP_G,i - ΔP_d,i - ΔP_tie,i) - Δf_i)/T_P,i``, turbine ``x_T' = (X_G -
     x_T)/T_T`` (reheat: ``x_R' = (x_T - x_R)/T_R``, ``ΔP_G = c x_T + (1 - c) x_R``), governor
     ``X_G' = (U_i - Δf_i/R_i - X_G)/T_G``, tie line ``ΔP_tie,i' = 2 pi sum_j T_ij (Δf_i -
-    Δf_j)`` (6.6) -- the equations :func:`numeric.lfc.simulate_lfc` assembles (tested equal).
+    Δf_j)`` (6.6) -- the equations :func:`numeric.lfc.simulate_lfc` uses (tested equal), both
+    generated from the block equations of :func:`derive.models.lfc.plant_state_space`
+    (:mod:`numeric.models.lfc`).
 
     Returns ``dict(A, B, E, C, outputs, states)``: ``B`` [nx, m] the control inputs U_i
     (added to the governor input), ``E`` [nx, m] the loads ΔP_d,i (at the power-system
     input), ``C`` rows ``ACE_1..ACE_m, Δf_1..Δf_m, ΔP_tie,1..ΔP_tie,m`` with ``ACE_i = B_i
-    Δf_i + ΔP_tie,i`` (6.5) (one area: ACE = Δf, ΔP_tie = 0)."""
+    Δf_i + ΔP_tie,i`` (6.5) (one area: ACE = Δf, ΔP_tie = 0).
+
+    Parameters
+    ----------
+    params : MultiArea or AreaParams
+        The areas (:mod:`numeric.lfc`).
+
+    Examples
+    --------
+    >>> from numeric.lfc import nominal
+    >>> ss = lfc_state_space(nominal("two_area"))
+    >>> ss["A"].shape, ss["B"].shape, ss["outputs"][:3]
+    ((8, 8), (8, 2), ['ACE1', 'ACE2', 'df1'])
+    """
     from numeric import lfc  # local: numeric.lfc is not needed by the other entry points
+    from numeric.models import lfc as mlfc
 
     if isinstance(params, lfc.MultiArea):
         areas, Tm = list(params.areas), params.tie_matrix()
@@ -1157,48 +1356,10 @@ def lfc_state_space(params) -> dict:
         areas, Tm = [params], np.zeros((1, 1))
     else:
         raise InputError("params must be numeric.lfc.MultiArea or AreaParams")
-    multi = len(areas) > 1
-    names, idx = [], {}
-    for i, a in enumerate(areas):
-        for s in ("f", "t") + (("r",) if a.reheat else ()) + ("g",) + (("p",) if multi else ()):
-            idx[(i, s)] = len(names)
-            names.append(f"{s}{i + 1}")
-    nx, m = len(names), len(areas)
-    A = np.zeros((nx, nx))
-    Bu = np.zeros((nx, m))
-    E = np.zeros((nx, m))
-    C = np.zeros((3 * m, nx))
-    for i, a in enumerate(areas):
-        f, tt, g = idx[(i, "f")], idx[(i, "t")], idx[(i, "g")]
-        if a.reheat:
-            rr = idx[(i, "r")]
-            A[f, tt] += a.K_P * a.c / a.T_P
-            A[f, rr] += a.K_P * (1.0 - a.c) / a.T_P
-            A[rr, tt] += 1.0 / a.T_R
-            A[rr, rr] -= 1.0 / a.T_R
-        else:
-            A[f, tt] += a.K_P / a.T_P
-        A[f, f] -= 1.0 / a.T_P
-        E[f, i] = -a.K_P / a.T_P
-        A[tt, g] += 1.0 / a.T_T
-        A[tt, tt] -= 1.0 / a.T_T
-        A[g, f] -= 1.0 / (a.R * a.T_G)
-        A[g, g] -= 1.0 / a.T_G
-        Bu[g, i] = 1.0 / a.T_G
-        C[m + i, f] = 1.0
-        C[i, f] = a.B if multi else 1.0
-        if multi:
-            p = idx[(i, "p")]
-            A[f, p] -= a.K_P / a.T_P
-            for j in range(m):
-                if Tm[i, j]:
-                    A[p, f] += 2.0 * np.pi * Tm[i, j]
-                    A[p, idx[(j, "f")]] -= 2.0 * np.pi * Tm[i, j]
-            C[i, p] = 1.0
-            C[2 * m + i, p] = 1.0
-    outputs = ([f"ACE{i + 1}" for i in range(m)] + [f"df{i + 1}" for i in range(m)]
-               + [f"ptie{i + 1}" for i in range(m)])
-    return dict(A=A, B=Bu, E=E, C=C, outputs=outputs, states=names)
+    M, names, outputs = mlfc.plant_matrices(tuple(a.reheat for a in areas),
+                                            mlfc.plant_values(areas, Tm))
+    A, Bu, E, C = (np.array(M[k], dtype=float) for k in ("A", "B", "E", "C"))
+    return dict(A=A, B=Bu, E=E, C=C, outputs=list(outputs), states=list(names))
 
 
 def _loads(load, t_load, m: int, t: np.ndarray, dt: float) -> np.ndarray:
@@ -1236,6 +1397,36 @@ def simulate_adaptive_lfc(params, candidates, t, *, feedback: str = "ace", load=
 
     Result: :func:`simulate_adaptive_mimo`'s; ``y`` rows ``ACE_1..m, Δf_1..m, ΔP_tie,1..m``
     (``settings["outputs"]``; Δf in Hz for the K_P models, p.u. for ``"newengland"``).
+
+    Parameters
+    ----------
+    params : MultiArea or AreaParams
+        The areas (:mod:`numeric.lfc`).
+    candidates : list
+        k controllers used in every area, or one list of k per area.
+    t : array_like
+        The uniform grid.
+    feedback : {"ace", "df"}, optional
+        The controllers act on ``-ACE_i`` or on ``-Δf_i`` (keyword only, as all below).
+    load : float or sequence of float, optional
+        The load step: scalar (area 1 only) or one amplitude per area (p.u. MW).
+    t_load : float or sequence of float, optional
+        When the load steps (s), scalar or per area.
+    alpha, w0, eps, clip, policy, median_window, flat_eps, damping : optional
+        The law and the policy, as :func:`simulate_adaptive`.
+
+    Examples
+    --------
+    With ``alpha = 0`` and one candidate this is the LFC loop of :func:`numeric.lfc.simulate_lfc`:
+
+    >>> from numeric.lfc import nominal, simulate_lfc
+    >>> from numeric.simulate import PID
+    >>> two, t, pid = nominal("two_area"), np.linspace(0.0, 10.0, 1001), PID(0.3, 0.3, 0.0)
+    >>> r = simulate_adaptive_lfc(two, [pid], t, alpha=0.0)
+    >>> ref = simulate_lfc("two_area", two, (pid, pid), t)
+    >>> df = r.y[:, r.settings["outputs"].index("df1")]
+    >>> bool(np.allclose(df, ref.df[:, 0], atol=1e-10))
+    True
     """
     if feedback not in ("ace", "df"):
         raise InputError(f"feedback must be 'ace' or 'df', got {feedback!r}")

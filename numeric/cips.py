@@ -2,8 +2,9 @@
 functions, and a batched simulator of the two-loop PID control of Fig. 5.2 (thesis Section 5.3,
 (5.14)-(5.16), 5.5.4), for the linear and the nonlinear model.
 
-The formulas come from :mod:`derive.models.cips` (Lagrange) through code generation
-(``derive.codegen.generate``); nothing here is typed from the thesis except Table 5.1.
+The formulas come from :mod:`derive.models.cips` (Lagrange) through code generation: the
+generated functions are :mod:`numeric.models.cips` (``derive.codegen.generate``); nothing here is
+typed from the thesis except Table 5.1.
 
 API
 ---
@@ -55,8 +56,8 @@ vectorised over a batch.  Here the whole batch (controllers x parameter sets x g
 steps at once.
 
 Methods.  Linear models: exact discretisation of the closed loop (matrix exponential of the
-augmented generator, :func:`numeric.simulate.expm`), signals (references, noise, disturbance)
-linear between samples (first-order hold), so without delay the result is the exact
+augmented generator, :func:`numeric.discretise.exact_step`), signals (references, noise,
+disturbance) linear between samples (first-order hold), so without delay the result is the exact
 closed-loop response to those signals.  Input delay: ``"buffer"`` (default) keeps the history
 of u on the grid and feeds ``u(t - tau)`` linearly interpolated between samples (needs
 ``tau = 0`` or a multiple of dt, so the jump of ``u(t - tau)`` at ``t = tau`` (u = 0 before
@@ -76,7 +77,6 @@ sequence of length B; signals may be [B, nt].
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 
@@ -85,7 +85,10 @@ import numpy as np
 from derive import inputs
 from derive.errors import InputError
 from derive.models import cips as dcips
-from numeric.simulate import PID, expm
+from numeric.discretise import exact_step, hold_generator, rk4_step
+from numeric.models import cips as mcips
+from numeric.response import Response
+from numeric.simulate import PID
 from numeric.validate import finite, signal_array, uniform_grid
 
 __all__ = [
@@ -122,7 +125,23 @@ _NSIG = 6
 
 @dataclass(frozen=True)
 class Params:
-    """CIPS parameters (SI units); defaults: Table 5.1 with g = 9.81 and ka = 15."""
+    """CIPS parameters (SI units); defaults: Table 5.1 with g = 9.81 and ka = 15.
+
+    Parameters
+    ----------
+    Mc, m : float
+        The cart's and the pendulum's mass [kg] (positive).
+    l : float
+        The distance from the pivot to the pendulum's centre of mass [m] (positive).
+    J : float
+        The pendulum's moment of inertia [kg m^2] (positive).
+    g : float
+        The gravitational acceleration [m/s^2] (positive).
+    b, d : float
+        The cart's and the pivot's friction coefficients (``>= 0``).
+    ka : float
+        The actuator gain, ``F = ka u`` (positive).
+    """
 
     Mc: float = 2.4
     m: float = 0.23
@@ -144,20 +163,59 @@ class Params:
             object.__setattr__(self, name, v)
 
     def replace(self, **kw) -> Params:
+        """A copy with some parameters changed (:func:`dataclasses.replace`, checked).
+
+        Parameters
+        ----------
+        **kw : float
+            New values by name (``Mc, m, l, J, g, b, d, ka``); an unknown name is an
+            :class:`~derive.errors.InputError`.
+
+        Returns
+        -------
+        Params
+
+        Examples
+        --------
+        >>> table_5_1(g=9.8).replace(g=9.81) == Params()
+        True
+        """
         unknown = set(kw) - set(_PNAMES)
         if unknown:
             raise InputError(f"unknown CIPS parameter(s): {sorted(unknown)}")
         return replace(self, **kw)
 
     def as_dict(self) -> dict:
+        """The parameters as ``{name: value}`` (for ``settings`` and JSON)."""
         return asdict(self)
 
     def values(self) -> tuple:
+        """The values in the order ``(Mc, m, l, J, g, b, d, ka)`` of the generated code's
+        arguments."""
         return tuple(getattr(self, n) for n in _PNAMES)
 
 
 def table_5_1(g: float = 9.81, ka: float = 15.0) -> Params:
-    """Table 5.1 (M_c = 2.4, m = 0.23, l = 0.4, J = 0.099, b = 0.055, d = 0.005) with g, ka."""
+    """Table 5.1 (M_c = 2.4, m = 0.23, l = 0.4, J = 0.099, b = 0.055, d = 0.005) with g, ka.
+
+    Parameters
+    ----------
+    g : float, optional
+        The gravitational acceleration (the recorded setting 9.81; Table 5.1 prints 9.8).
+    ka : float, optional
+        The actuator gain (the recorded setting 15).
+
+    Returns
+    -------
+    Params
+
+    Examples
+    --------
+    The defaults of :class:`Params` are this table with the recorded settings:
+
+    >>> table_5_1() == Params(), table_5_1(g=9.8) == Params()
+    (True, False)
+    """
     t = TABLE_5_1
     return Params(Mc=t["Mc"], m=t["m"], l=t["l"], J=t["J"], g=g, b=t["b"], d=t["d"], ka=ka)
 
@@ -181,93 +239,6 @@ def _param_arrays(plist):
     return [np.array([getattr(p, n) for p in plist]) for n in _PNAMES]
 
 
-# --------------------------------------------------------------------------- generated code
-def _sym_params():
-    S = dcips.symbols()
-    return [S.Mc, S.m, S.l, S.J, S.g, S.b, S.d, S.ka]
-
-
-@functools.cache
-def _coeff_fn(set_: str, input_: str):
-    from derive import codegen
-
-    c = dcips.coefficients(set_, input_)
-    return codegen.generate(f"cips_coefficients_{set_}_{input_}", c, _sym_params(),
-                            doc=f"CIPS coefficients ({set_} set, input {input_}).")
-
-
-@functools.cache
-def _ss_fn(set_: str, damping: bool, input_: str, angle_sign: int):
-    from derive import codegen
-
-    A, B, _ = dcips.state_space(set_, angle_sign, damping, input_)
-    exprs = {"A": A, "B": B}
-    tag = f"{set_}_{'damped' if damping else 'undamped'}_{input_}_{'p' if angle_sign > 0 else 'm'}"
-    return codegen.generate(f"cips_state_space_{tag}", exprs, _sym_params(),
-                            doc=f"CIPS linear state space ({tag}).")
-
-
-@functools.cache
-def _tf_fn(set_: str, damping: bool, input_: str, angle_sign: int):
-    import sympy
-
-    from derive import codegen
-
-    S = dcips.symbols()
-    tf = dcips.transfer_functions(set_, angle_sign, damping, input_)
-    exprs, shape = {}, {}
-    for name, G in (("x", tf.x), ("theta", tf.theta)):
-        num, den = sympy.fraction(sympy.cancel(G))
-        pn, pd = sympy.Poly(num, S.s), sympy.Poly(den, S.s)
-        lc = pd.LC()
-        cn = [sympy.cancel(c / lc) for c in pn.all_coeffs()]
-        cd = [sympy.cancel(c / lc) for c in pd.all_coeffs()]
-        shape[name] = (len(cn), len(cd))
-        exprs.update({f"{name}_num_{k}": c for k, c in enumerate(cn)})
-        exprs.update({f"{name}_den_{k}": c for k, c in enumerate(cd)})
-    tag = f"{set_}_{'damped' if damping else 'undamped'}_{input_}_{'p' if angle_sign > 0 else 'm'}"
-    fn = codegen.generate(f"cips_tf_{tag}", exprs, _sym_params(),
-                          doc=f"CIPS transfer functions x/in, theta/in ({tag}).")
-    return fn, shape
-
-
-@functools.cache
-def _rhs_fn():
-    """Generated accelerations in the groups (sigma, kappa, M_t) (fewer operations per call)
-    and the generated groups themselves; returns ``f(Xd, th, thd, F, params arrays)``."""
-    from derive import codegen
-
-    S = dcips.symbols()
-    G = dcips.grouped_equations_of_motion()
-    acc = codegen.generate(
-        "cips_nonlinear_rhs", {"xdd": G.xdd, "thdd": G.thdd},
-        [S.xd, S.th, S.thd, S.F, S.sigma, S.kappa, S.Mt, S.g, S.b, S.d],
-        doc="CIPS nonlinear accelerations (Lagrange; Appendix A angle) in the parameter "
-            "groups sigma = J + m l^2, kappa = m l, M_t = M_c + m.")
-    grp = codegen.generate(
-        "cips_parameter_groups", {str(k): v for k, v in G.groups.items()}, _sym_params(),
-        doc="CIPS parameter groups sigma, kappa, M_t.")
-    return acc, grp
-
-
-def _groups(pvals):
-    """(sigma, kappa, M_t, g, b, d) arrays from the parameter arrays (Mc, m, l, J, g, b, d, ka)."""
-    out = _rhs_fn()[1](*pvals)
-    return (np.asarray(out["sigma"], float), np.asarray(out["kappa"], float),
-            np.asarray(out["M_t"], float), *(np.asarray(v, float) for v in pvals[4:7]))
-
-
-@functools.cache
-def _energy_fn():
-    from derive import codegen
-
-    S = dcips.symbols()
-    E = dcips.energies()
-    args = [S.x, S.xd, S.th, S.thd, S.Mc, S.m, S.l, S.J, S.g]
-    return codegen.generate("cips_energy", {"T": E.T, "V": E.V}, args,
-                            doc="CIPS kinetic and potential energy (Appendix A angle).")
-
-
 # ------------------------------------------------------------------------------ models
 def _check_set(set_):
     if set_ not in dcips.SETS:
@@ -280,11 +251,26 @@ def _check_input(input_):
 
 
 def coefficients(params=None, set: str = "exact", input: str = "u") -> dict:
-    """``sigma, psi, b1, b2, a2`` ((5.9), (5.12); exact set of 5.5.4 with ``ka``)."""
+    """``sigma, psi, b1, b2, a2`` ((5.9), (5.12); exact set of 5.5.4 with ``ka``).
+
+    Parameters
+    ----------
+    params : Params, dict, sequence of Params or None, optional
+        The parameters (default Table 5.1 with the recorded settings); a sequence gives arrays.
+    set : {"exact", "approximated"}, optional
+        The coefficient set (the approximated one is first order in the coupling ``m l``).
+    input : {"u", "F"}, optional
+        The input: the actuator command ``u`` (``F = ka u``) or the force ``F``.
+
+    Returns
+    -------
+    dict
+        ``{"sigma", "psi", "b1", "b2", "a2"}``: floats, or arrays for a sequence of ``params``.
+    """
     _check_set(set)
     _check_input(input)
     plist = _param_list(params)
-    out = _coeff_fn(set, input)(*_param_arrays(plist))
+    out = mcips.coefficients_fn(set, input)(*_param_arrays(plist))
     if isinstance(params, Sequence) and not isinstance(params, dict):
         return {k: np.asarray(v, float) for k, v in out.items()}
     return {k: float(np.asarray(v).reshape(-1)[0]) for k, v in out.items()}
@@ -299,7 +285,30 @@ def _angle(angle_sign):
 def linear_model(params=None, set: str = "exact", model: str = "linearised",
                  angle_sign: int = -1, damping: bool | None = None, input: str = "u"):
     """``(A, B, C)`` numpy arrays (see the module docstring).  ``damping=None`` means True for
-    ``"linearised"`` (b, d of ``params``) and is not allowed to be True for ``"thesis"``."""
+    ``"linearised"`` (b, d of ``params``) and is not allowed to be True for ``"thesis"``.
+
+    Parameters
+    ----------
+    params : Params, dict or None, optional
+        One parameter set (default Table 5.1 with the recorded settings).
+    set : {"exact", "approximated"}, optional
+        The coefficient set.
+    model : {"linearised", "thesis"}, optional
+        The Jacobian of the nonlinear model, or the thesis's reduced plants ``P1``, ``P2``.
+    angle_sign : {-1, 1}, optional
+        ``-1``: the thesis's angle (the negative of Appendix A's); ``+1``: Appendix A's.
+    damping : bool or None, optional
+        Whether the friction ``b``, ``d`` is kept (above).
+    input : {"u", "F"}, optional
+        The input: ``u`` (``F = ka u``) or the force ``F``.
+
+    Returns
+    -------
+    A : ndarray, shape (4, 4)
+    B : ndarray, shape (4, 1)
+    C : ndarray, shape (2, 4)
+        States ``(x, xd, theta, thetad)``, outputs ``(x, theta)``.
+    """
     _check_set(set)
     _check_input(input)
     angle_sign = _angle(angle_sign)
@@ -320,14 +329,35 @@ def linear_model(params=None, set: str = "exact", model: str = "linearised",
     if model != "linearised":
         raise InputError(f"model must be 'linearised' or 'thesis', got {model!r}")
     damp = True if damping is None else bool(damping)
-    out = _ss_fn(set, damp, input, angle_sign)(*p.values())
+    out = mcips.state_space_fn(set, damp, input, angle_sign)(*p.values())
     A, B = np.array(out["A"], dtype=float), np.array(out["B"], dtype=float)
     return A, B, C
 
 
 def transfer_functions(params=None, set: str = "exact", model: str = "linearised",
                        angle_sign: int = -1, damping: bool = False, input: str = "u"):
-    """``(x/in, theta/in)`` as ``control.TransferFunction`` (see the module docstring)."""
+    """``(x/in, theta/in)`` as ``control.TransferFunction`` (see the module docstring).
+
+    Parameters
+    ----------
+    params : Params, dict or None, optional
+        One parameter set (default Table 5.1 with the recorded settings).
+    set : {"exact", "approximated"}, optional
+        The coefficient set.
+    model : {"linearised", "thesis"}, optional
+        From the symbolic transfer functions of the linearised model, or ``b1/s^2`` and
+        ``b2/(s^2 - a2)``.
+    angle_sign : {-1, 1}, optional
+        ``-1``: the thesis's angle; ``+1``: Appendix A's.
+    damping : bool, optional
+        Whether the friction ``b``, ``d`` is kept (``"linearised"`` only).
+    input : {"u", "F"}, optional
+        The input: ``u`` (``F = ka u``) or the force ``F``.
+
+    Returns
+    -------
+    Px, Ptheta : control.TransferFunction
+    """
     import control
 
     _check_set(set)
@@ -345,7 +375,7 @@ def transfer_functions(params=None, set: str = "exact", model: str = "linearised
                 control.tf([-angle_sign * c["b2"]], [1.0, 0.0, -c["a2"]]))
     if model != "linearised":
         raise InputError(f"model must be 'linearised' or 'thesis', got {model!r}")
-    fn, shape = _tf_fn(set, bool(damping), input, angle_sign)
+    fn, shape = mcips.transfer_functions_fn(set, bool(damping), input, angle_sign)
     out = fn(*p.values())
     tfs = []
     for name in ("x", "theta"):
@@ -358,29 +388,67 @@ def transfer_functions(params=None, set: str = "exact", model: str = "linearised
 
 def nonlinear_rhs(X, F, params=None) -> np.ndarray:
     """``d/dt X`` of the nonlinear model, ``X = (x, xd, theta, thetad)`` (Appendix A angle) as
-    ``[..., 4]``; ``F`` the force (broadcast); one parameter set."""
+    ``[..., 4]``; ``F`` the force (broadcast); one parameter set.
+
+    Parameters
+    ----------
+    X : array_like, shape (..., 4)
+        States ``(x, xd, theta, thetad)``, Appendix A's angle.
+    F : float or array_like
+        The force on the cart [N] (broadcast against ``X[..., 0]``).
+    params : Params, dict or None, optional
+        One parameter set (default Table 5.1 with the recorded settings).
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+    """
     p = _param_list(params)[0]
     X = np.asarray(X, float)
-    grp = _groups([np.asarray(v, float) for v in p.values()])
-    o = _rhs_fn()[0](X[..., 1], X[..., 2], X[..., 3], F, *grp)
+    grp = mcips.groups([np.asarray(v, float) for v in p.values()])
+    o = mcips.accelerations_fn()(X[..., 1], X[..., 2], X[..., 3], F, *grp)
     return np.stack([X[..., 1], o["xdd"], X[..., 3], o["thdd"]], axis=-1)
 
 
 def energy(X, params=None) -> np.ndarray:
-    """``T + V`` (kinetic + potential, V = m g l cos(theta)) of ``X = (x, xd, theta, thetad)``."""
+    """``T + V`` (kinetic + potential, V = m g l cos(theta)) of ``X = (x, xd, theta, thetad)``.
+
+    Parameters
+    ----------
+    X : array_like, shape (..., 4)
+        States ``(x, xd, theta, thetad)``.
+    params : Params, dict or None, optional
+        One parameter set (default Table 5.1 with the recorded settings).
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Examples
+    --------
+    At rest upright the energy is ``m g l``; the cart moving at 0.5 m/s (pendulum upright, not
+    rotating) adds ``(M_c + m) xd^2/2``:
+
+    >>> import numpy as np
+    >>> X = np.array([[0.0, 0.0, 0.0, 0.0], [1.0, 0.5, 0.0, 0.0]])
+    >>> np.round(energy(X), 5).tolist()
+    [0.90252, 1.23127]
+    """
     p = _param_list(params)[0]
     X = np.asarray(X, float)
-    o = _energy_fn()(X[..., 0], X[..., 1], X[..., 2], X[..., 3], *p.values()[:5])
+    o = mcips.energy_fn()(X[..., 0], X[..., 1], X[..., 2], X[..., 3], *p.values()[:5])
     return o["T"] + o["V"]
 
 
 # ----------------------------------------------------------------------------- simulator
 @dataclass
-class CipsSimResult:
-    """Two-loop CIPS simulation: ``t`` [nt]; ``x``, ``theta`` (true plant outputs, thesis angle),
-    ``u`` (controller output), ``v`` (plant input ``input_gain * u(t - delay) + d_i``),
-    ``x_measured``, ``theta_measured`` (with output noise): [B, nt]; ``states`` [B, 4, nt]
-    (x, xd, theta, thetad); ``settings``: what was simulated and how (method, seed, ...)."""
+class CipsSimResult(Response):
+    """Two-loop CIPS simulation (a :class:`numeric.response.Response`): ``t`` [nt]; ``x``,
+    ``theta`` (true plant outputs, thesis angle), ``u`` (controller output), ``v`` (plant input
+    ``input_gain * u(t - delay) + d_i``), ``x_measured``, ``theta_measured`` (with output
+    noise): [B, nt]; ``states`` [B, 4, nt] (x, xd, theta, thetad); ``settings``: what was
+    simulated and how (method, seed, ...).  Divergence: the first non-finite sample (the RK4
+    sets a diverged element to nan)."""
 
     t: np.ndarray
     x: np.ndarray
@@ -392,6 +460,12 @@ class CipsSimResult:
     states: np.ndarray
     settings: dict = field(default_factory=dict)
     state_names: tuple = ("x", "xdot", "theta", "thetadot")
+
+    SIGNALS = ("x", "theta", "u", "v", "x_measured", "theta_measured", "states")
+    OUTPUTS = ("x", "theta")
+    INPUTS = ("v",)
+    STATES = ("states",)
+    LABELS = {"states": "state_names"}
 
 
 def _signal(name, sig, t, B) -> np.ndarray:
@@ -564,7 +638,36 @@ def closed_loop_matrices(C1, C2, params=None, *, model="thesis", set="exact", da
                          N=None, input_gain=1.0, input_delay=0.0, pade_order=4):
     """Per batch element ``(A_cl, info)``: the closed-loop state matrix of the linear two-loop
     system (an input delay by its Padé approximation of order ``pade_order``), states
-    ``[x, xd, theta, thetad, Padé..., z, w1?, w2?]`` (``info`` has the indices)."""
+    ``[x, xd, theta, thetad, Padé..., z, w1?, w2?]`` (``info`` has the indices).
+
+    Parameters
+    ----------
+    C1, C2 : PID, None or sequence of them
+        The cart loop's and the angle loop's controllers (:class:`numeric.simulate.PID`;
+        ``None``: no controller); one or one per batch element.
+    params : Params, dict, sequence of Params or None, optional
+        The parameters, one set or one per batch element.
+    model : {"thesis", "linearised"}, optional
+        The linear plant (:func:`linear_model`).
+    set : {"exact", "approximated"}, optional
+        The coefficient set.
+    damping : bool or None, optional
+        As :func:`linear_model`.
+    N : float or None, optional
+        A derivative filter overriding the controllers' own.
+    input_gain : float or sequence of float, optional
+        The gain between controller and plant.
+    input_delay : float or sequence of float, optional
+        The input delay [s] (``>= 0``), by its Padé approximation.
+    pade_order : int, optional
+        The Padé order (1..10).
+
+    Returns
+    -------
+    list of (ndarray, dict)
+        Per batch element the closed-loop matrix and ``info`` (``"n"``, ``"iz"``, ``"iw"``,
+        ``"nd"``, ...).
+    """
     if model not in ("thesis", "linearised"):
         raise InputError(f"model must be 'thesis' or 'linearised', got {model!r}")
     _check_pade_order(pade_order)
@@ -581,7 +684,22 @@ def closed_loop_matrices(C1, C2, params=None, *, model="thesis", set="exact", da
 
 
 def closed_loop_poles(C1, C2, params=None, **kw) -> list[np.ndarray]:
-    """Eigenvalues of :func:`closed_loop_matrices` (one array per batch element)."""
+    """Eigenvalues of :func:`closed_loop_matrices` (one array per batch element).
+
+    Parameters
+    ----------
+    C1, C2 : PID, None or sequence of them
+        The cart loop's and the angle loop's controllers.
+    params : Params, dict, sequence of Params or None, optional
+        The parameters.
+    **kw
+        The keywords of :func:`closed_loop_matrices` (``model``, ``set``, ``damping``, ``N``,
+        ``input_gain``, ``input_delay``, ``pade_order``).
+
+    Returns
+    -------
+    list of ndarray
+    """
     return [np.linalg.eigvals(A) for A, _ in closed_loop_matrices(C1, C2, params, **kw)]
 
 
@@ -594,7 +712,61 @@ def simulate_two_loop(
 ) -> CipsSimResult:
     """Simulate the two-loop PID control of the CIPS (Fig. 5.2) for a batch (module docstring).
 
-    ``theta0``, ``x0``: initial angle (thesis angle, rad) and position; velocities 0."""
+    ``theta0``, ``x0``: initial angle (thesis angle, rad) and position; velocities 0.
+
+    Parameters
+    ----------
+    C1, C2 : PID, None or sequence of them
+        The cart loop's and the angle loop's controllers (:class:`numeric.simulate.PID`;
+        ``None``: no controller); one or one per batch element.
+    t : array_like
+        The uniform time grid.
+    params : Params, dict, sequence of Params or None, optional
+        The parameters, one set or one per batch element.
+    model : {"thesis", "linearised", "nonlinear"}, optional
+        The plant.
+    set : {"exact", "approximated"}, optional
+        The coefficient set of the linear models.
+    damping : bool or None, optional
+        The friction of the linear models (:func:`linear_model`); ``False`` with
+        ``"nonlinear"``: ``b = d = 0``.
+    theta0 : float, optional
+        The initial angle (thesis angle) [rad].
+    x0 : float, optional
+        The initial cart position [m].
+    N : float or None, optional
+        A derivative filter overriding the controllers' own.
+    kick : bool, optional
+        ``False``: each filter starts at steady state (no derivative kick); ``True``: at 0.
+    input_gain : float or sequence of float, optional
+        The gain between controller and plant.
+    input_delay : float or sequence of float, optional
+        The input delay [s] (``>= 0``).
+    delay_method : {"buffer", "pade"}, optional
+        How the delay is simulated (module docstring).
+    pade_order : int, optional
+        The Padé order with ``delay_method="pade"`` (1..10).
+    output_noise : dict or None, optional
+        ``{"x": signal, "theta": signal}`` added to the measurements.
+    noise_std : float or (float, float), optional
+        The standard deviation of white Gaussian measurement noise (x, theta).
+    seed : int or None, optional
+        The seed of ``numpy.random.default_rng`` for ``noise_std``.
+    input_disturbance : float, array_like or callable, optional
+        ``d_i``, added to the plant input (units of u).
+    x_ref, theta_ref : float, array_like or callable, optional
+        The references of the two loops.
+    substeps : int, optional
+        RK4 steps per sample of the nonlinear model (1..1000).
+    method : str, optional
+        ``"rk4"`` or a :func:`scipy.integrate.solve_ivp` method (nonlinear model).
+    rtol, atol : float, optional
+        The tolerances of a ``solve_ivp`` method.
+
+    Returns
+    -------
+    CipsSimResult
+    """
     t, dt = uniform_grid(t)
     nt = t.size
     if model not in MODELS:
@@ -767,10 +939,8 @@ def _simulate_linear(t, dt, sig, L, ctrls, model, set_, damping, theta0, x0, kic
     buffered = (delays > 0) & (delay_method == "buffer")
     Acl, Lu, Lv, infos, M, W = _build(L, ctrls, model, set_, damping, delay_method,
                                       pade_order, buffered)
-    G = np.zeros((B, W, W))
-    G[:, :M, :] = Acl
-    G[:, M:M + _NSIG, M + _NSIG:] = np.eye(_NSIG)
-    Phi = expm(G * dt)[:, :M, :]  # [B, M, W]: one batched call
+    # [B, M, W]: one batched call; the signals linear over a step (first-order hold)
+    Phi = exact_step(hold_generator(Acl[:, :, :M], Acl[:, :, M:], ramps=_NSIG), dt, M)
     xi = _initial(infos, M, ctrls, theta0, x0, kick, sig[:, :, 0])
     sd = _slopes(sig, dt)
     ext = np.moveaxis(np.concatenate([sig, sd], axis=1), 2, 0).copy()  # [nt, B, 12]
@@ -820,8 +990,8 @@ class _Nonlinear:
                                    axis=1)  # [B, M - 4 + 2, W]
         pv = _param_arrays(L["params"])
         self.ka = pv[7]
-        self.groups = _groups(pv)
-        self.acc = _rhs_fn()[0]
+        self.groups = mcips.groups(pv)
+        self.acc = mcips.accelerations_fn()
         self.B = len(ctrls)
 
     def subset(self, b):
@@ -886,7 +1056,12 @@ def _simulate_nonlinear(t, dt, sig, L, ctrls, theta0, x0, kick, delay_method, pa
 
 def _rk4_loop(sysn, Y, at, uh, Yout, Uout, Vout, nt, substeps, h, t0, any_buf):
     """Classical RK4 on the internal grid; an element that has diverged (non-finite state)
-    stays non-finite (nan) from then on."""
+    stays non-finite (nan) from then on.  Each step is :func:`numeric.discretise.rk4_step` with
+    the signals at the stage times (linear between samples, the delayed u from the buffer)."""
+
+    def f(Y_, e):
+        return sysn(Y_, e)[0]
+
     for k in range(nt):
         i0 = k * substeps
         e0 = at(k, 0.0, t0 + i0 * h, max(i0 - 1, 0))
@@ -905,10 +1080,8 @@ def _rk4_loop(sysn, Y, at, uh, Yout, Uout, Vout, nt, substeps, h, t0, any_buf):
                 if any_buf:
                     uh[:, i] = u1
             ea = at(kk, (j + 0.5) * h, T + 0.5 * h, i)
-            dY2, _, _ = sysn(Y + 0.5 * h * dY1, ea)
-            dY3, _, _ = sysn(Y + 0.5 * h * dY2, ea)
-            dY4, _, _ = sysn(Y + h * dY3, at(kk, (j + 1.0) * h, T + h, i, left=True))
-            Y = Y + (h / 6.0) * (dY1 + 2.0 * dY2 + 2.0 * dY3 + dY4)
+            eb = at(kk, (j + 1.0) * h, T + h, i, left=True)
+            Y = rk4_step(f, Y, h, (None, ea, eb), k1=dY1)
         if not np.all(np.isfinite(Y)):
             Y = np.where(np.isfinite(Y).all(axis=1, keepdims=True), Y, np.nan)
             if np.isnan(Y).all():

@@ -25,7 +25,25 @@ def interval_bounds(M: float, m: float, L: float, J: float, g: float, frac: floa
     ``m``, ``L`` and ``+-frac_J`` of ``J`` (default ``frac``), each parameter occurrence bounded
     on its own as printed.  With ``ka``, (5.112): ``ka`` times the bounds of ``b1`` and ``b2``.
 
-    Raises ``ValueError`` when a lower parameter bound is not positive."""
+    Raises ``ValueError`` when a lower parameter bound is not positive.
+
+    Parameters
+    ----------
+    M, m, L, J, g : float
+        Table 5.1's cart mass, pendulum mass, length, inertia and gravity.
+    frac : float
+        The relative uncertainty of ``M``, ``m``, ``L``.
+    frac_J : float, optional
+        The relative uncertainty of ``J`` (``frac`` when ``None``).
+    ka : float, optional
+        The input gain of (5.112).
+
+    Examples
+    --------
+    >>> b = interval_bounds(2.4, 0.23, 0.4, 0.099, 9.81, 0.1)
+    >>> round(b["x1"], 4), round(b["y1"], 4)
+    (0.3457, 0.4225)
+    """
     frac_J = frac if frac_J is None else frac_J
     dM, dm, dL, dJ = frac * M, frac * m, frac * L, frac_J * J
     if min(M - dM, m - dm, L - dL, J - dJ) <= 0:

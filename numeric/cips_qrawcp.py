@@ -30,7 +30,34 @@ def _solve(c: dict, lam: float, kd2: float, q, r: float) -> SimoResult:
 
 def lqr_quartic(c: dict, kd2: float, q=None, r: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """(5.171): the LQR closed-loop quartic ``[1, p1, p2, p3, p4]`` and its poles for the
-    coefficients ``c = {"b1", "b2", "a2"}`` (``q``: the diagonal of Q, default I; ``r``: R)."""
+    coefficients ``c = {"b1", "b2", "a2"}`` (``q``: the diagonal of Q, default I; ``r``: R).
+
+    Parameters
+    ----------
+    c : dict
+        ``{"b1", "b2", "a2"}``: the plant coefficients (5.9), (5.11).
+    kd2 : float
+        The angle loop's ``K_d``.
+    q : array_like, optional
+        The diagonal of Q (the identity when ``None``).
+    r : float, optional
+        R.
+
+    Returns
+    -------
+    p : ndarray
+        ``[1, p1, p2, p3, p4]``.
+    poles : ndarray
+        The LQR closed-loop poles.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = {"b1": 67900 / 11623, "b2": 46000 / 11623, "a2": 1978023 / 290575}  # Table 5.1
+    >>> p, poles = lqr_quartic(c, 10.0)
+    >>> np.round(p, 4).tolist(), bool(np.all(poles.real < 0))
+    ([1.0, 12.7464, 49.5331, 77.3669, 39.7672], True)
+    """
     res = _solve(c, -1.0, kd2, q, r)  # any pole: the LQR does not depend on it
     poles = np.array([complex(*p) for p in res.lqr_poles])
     return np.real(np.poly(poles)), poles
@@ -42,7 +69,31 @@ def corrected_design(c: dict, p: np.ndarray, kd1: float, kd2: float, q=None,
     the gains from :func:`numeric.qrawcp.solve_simo` (5 x 5 solve with ``Kd2`` fixed).  ``p``
     is the quartic of :func:`lqr_quartic` with the same ``q``, ``r``.  Returns ``{"lam5": -L,
     "gains": (Kp1, Ki1, Kd1, Kp2, Ki2, Kd2), "result": SimoResult}``; the gains are in the
-    SIMO sign convention (b1 -> -b1)."""
+    SIMO sign convention (b1 -> -b1).
+
+    Parameters
+    ----------
+    c : dict
+        ``{"b1", "b2", "a2"}``: the plant coefficients.
+    p : ndarray
+        The quartic of :func:`lqr_quartic`.
+    kd1, kd2 : float
+        The cart and angle loops' ``K_d``.
+    q : array_like, optional
+        The diagonal of Q (the identity when ``None``).
+    r : float, optional
+        R.
+
+    Examples
+    --------
+    The compensating pole is ``-L`` with ``L = b2 Kd2 - b1 Kd1 - p1``:
+
+    >>> c = {"b1": 67900 / 11623, "b2": 46000 / 11623, "a2": 1978023 / 290575}
+    >>> p, _ = lqr_quartic(c, 10.0)
+    >>> d = corrected_design(c, p, 5.0, 10.0)
+    >>> round(float(d["lam5"]), 4), round(float(c["b1"] * 5.0 + p[1] - c["b2"] * 10.0), 4)
+    (2.379, 2.379)
+    """
     L = c["b2"] * kd2 - c["b1"] * kd1 - p[1]
     res = _solve(c, -L, kd2, q, r)
     return {"lam5": -L, "gains": tuple(res.gains), "result": res}

@@ -19,7 +19,18 @@ __all__ = ["describe", "perturbations", "stats", "verdict"]
 
 
 def perturbations(k_max: int) -> list[int]:
-    """The perturbation multipliers ``k = -K..K`` of an ensemble (θ(0) + k·step)."""
+    """The perturbation multipliers ``k = -K..K`` of an ensemble (θ(0) + k·step).
+
+    Parameters
+    ----------
+    k_max : int
+        The largest multiplier ``K``.
+
+    Examples
+    --------
+    >>> perturbations(2)
+    [-2, -1, 0, 1, 2]
+    """
     k_max = int(k_max)
     if k_max < 0:
         raise ValueError(f"k_max must be >= 0, got {k_max}")
@@ -29,7 +40,18 @@ def perturbations(k_max: int) -> list[int]:
 def stats(values: Iterable[float | None]) -> dict:
     """``{"n", "diverged", "fraction", "min", "median", "max"}`` of one cell: ``values`` holds
     one index per run, ``None`` for a run that diverged.  The statistics run over the bounded
-    runs; all ``inf`` when every run diverged (``fraction`` 1; ``nan`` for no runs)."""
+    runs; all ``inf`` when every run diverged (``fraction`` 1; ``nan`` for no runs).
+
+    Parameters
+    ----------
+    values : iterable of float or None
+        One index per run, ``None`` for a diverged run.
+
+    Examples
+    --------
+    >>> stats([1.0, 2.0, None, 4.0])
+    {'n': 4, 'diverged': 1, 'fraction': 0.25, 'min': 1.0, 'median': 2.0, 'max': 4.0}
+    """
     vals = list(values)
     fin = np.array([v for v in vals if v is not None], float)
     n = len(vals)
@@ -43,7 +65,20 @@ def stats(values: Iterable[float | None]) -> dict:
 
 def verdict(st: dict, printed: float) -> str:
     """Where a printed value lies against the ensemble ``st`` (:func:`stats`): ``"all
-    diverge"``, ``"inside"`` ([min, max] of the bounded runs), ``"below"`` or ``"above"``."""
+    diverge"``, ``"inside"`` ([min, max] of the bounded runs), ``"below"`` or ``"above"``.
+
+    Parameters
+    ----------
+    st : dict
+        The ensemble's statistics (:func:`stats`).
+    printed : float
+        The printed value.
+
+    Examples
+    --------
+    >>> verdict(stats([1.0, 2.0, None, 4.0]), 3.0)
+    'inside'
+    """
     if st["diverged"] == st["n"]:
         return "all diverge"
     if st["min"] <= printed <= st["max"]:
@@ -56,7 +91,27 @@ def describe(st: dict, *, runs_of: str, who: str, diverged: str, q: str, sig: st
     """The note of one ensemble cell (:func:`stats` ``st``): how many of the runs of
     ``runs_of`` (``who``: which perturbations and seeds) diverge (``diverged``: the rule), the
     range and median of index ``q`` of signal ``sig`` over the bounded ones; ``prefix`` leads a
-    cell where both fates occur, ``unbounded`` follows "the index is unbounded"."""
+    cell where both fates occur, ``unbounded`` follows "the index is unbounded".
+
+    Parameters
+    ----------
+    st : dict
+        The cell's statistics (:func:`stats`).
+    runs_of : str
+        What the runs are of (a table's name).
+    who : str
+        Which perturbations and seeds.
+    diverged : str
+        The divergence rule.
+    q : str
+        The index's name.
+    sig : str
+        The signal's name.
+    prefix : str, optional
+        The words leading a cell where both fates occur.
+    unbounded : str, optional
+        The words following "the index is unbounded".
+    """
     head = (f"ensemble of {runs_of}: {st['diverged']} of {st['n']} runs ({who}) diverge "
             f"({diverged})")
     if 0 < st["diverged"] < st["n"]:

@@ -37,6 +37,27 @@ def performance_indices(t, e) -> dict:
 
     ``t``: 1-D grid (need not be uniform, must increase); ``e``: array whose last axis matches
     ``t`` (e.g. ``[B, nt]``).  Returns floats for 1-D ``e``, arrays of ``e.shape[:-1]`` else.
+
+    Parameters
+    ----------
+    t : array_like
+        The time grid, 1-D, increasing.
+    e : array_like
+        The error, last axis over ``t``.
+
+    Returns
+    -------
+    dict
+        ``{"IE", "ISE", "IAE", "ITSE", "ITAE"}``.
+
+    Examples
+    --------
+    ``e = exp(-t)`` on ``[0, 10]``: ISE = 1/2, ITSE = 1/4 (to the truncation and the rule):
+
+    >>> import numpy as np
+    >>> t = np.linspace(0, 10, 10001)
+    >>> {k: round(float(v), 4) for k, v in performance_indices(t, np.exp(-t)).items()}
+    {'IE': 1.0, 'ISE': 0.5, 'IAE': 1.0, 'ITSE': 0.25, 'ITAE': 0.9995}
     """
     try:
         t = np.asarray(t, dtype=float)
@@ -78,6 +99,23 @@ def ise_lyapunov(A, B, C, D=None, x0=None, itse: bool = False):
     ``ISE = x0^T P x0``.  With ``itse=True`` returns ``(ISE, ITSE)``, where ``ITSE = ∫ t y² dt =
     x0^T P1 x0``, ``A^T P1 + P1 A + P = 0`` (from ``∫ t y² dt = ∫ (∫_t^∞ y²) dt``).  An impulse
     response with ``D != 0`` contains ``D δ(t)`` and has infinite ISE (InputError).
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        The state-space matrices of a stable SISO system.
+    D : array_like, optional
+        The feed-through (must be 0 for the impulse response).
+    x0 : array_like, optional
+        An initial state: the free response instead of the impulse response.
+    itse : bool, optional
+        Also return the ITSE.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ise_lyapunov(np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]))
+    0.5
     """
     A = np.atleast_2d(np.asarray(A, dtype=float))
     C = np.atleast_2d(np.asarray(C, dtype=float))
@@ -110,6 +148,25 @@ def step_error_indices(num, den=None) -> dict:
     steady-state error and infinite ISE (InputError).  The loop is anything
     :func:`numeric.plant_input.as_num_den` takes (``den=None``: one object, e.g.
     ``QrawcpResult.loop_tf()``).
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The loop's numerator, or the loop as one object (``den`` left out).
+    den : array_like, optional
+        The loop's denominator.
+
+    Returns
+    -------
+    dict
+        ``{"ISE", "ITSE"}``.
+
+    Examples
+    --------
+    The loop ``1/(s (s + 1))``: ``E(s) = (s + 1)/(s^2 + s + 1)``, ISE = 1, ITSE = 3/4:
+
+    >>> {k: round(v, 6) for k, v in step_error_indices([1], [1, 1, 0]).items()}
+    {'ISE': 1.0, 'ITSE': 0.75}
     """
     num, den = as_num_den(num, den, static=True, what="loop")
     if den[-1] != 0:
@@ -127,7 +184,22 @@ def fixed_sum_share(best: float, fixed_sum: float | None, adaptive: float | None
     the adaptive run starts) already gives.  ``None`` when either value is missing or not
     finite, or the adaptive run is not better than the best candidate (Sections 4.5, 5.5, 6.5:
     the "fixed-sum baseline" of the adaptive-policy studies).  Our own measure, not the
-    thesis's."""
+    thesis's.
+
+    Parameters
+    ----------
+    best : float
+        The best single candidate's index.
+    fixed_sum : float or None
+        The fixed sum's index.
+    adaptive : float or None
+        The adaptive run's index.
+
+    Examples
+    --------
+    >>> fixed_sum_share(10.0, 7.0, 4.0)
+    0.5
+    """
     if fixed_sum is None or adaptive is None or not math.isfinite(adaptive):
         return None
     if not best - adaptive > 0:
@@ -138,7 +210,17 @@ def fixed_sum_share(best: float, fixed_sum: float | None, adaptive: float | None
 def baseline_share(idx: dict, names, q: str = "ISE") -> dict:
     """Best candidate (over ``names``), fixed sum (``idx["sum"]``) and adaptive
     (``idx["proposed"]``) value of index ``q`` from per-run index dicts (``None`` for a run that
-    diverged), with their :func:`fixed_sum_share` as ``share``."""
+    diverged), with their :func:`fixed_sum_share` as ``share``.
+
+    Parameters
+    ----------
+    idx : dict
+        ``{run: {index: value}}`` with the runs ``names``, ``"sum"`` and ``"proposed"``.
+    names : iterable of str
+        The single candidates' runs.
+    q : str, optional
+        The index (``"ISE"``, ...).
+    """
     best = min(idx[n][q] for n in names if idx[n] is not None)
     fs = None if idx["sum"] is None else idx["sum"][q]
     ad = None if idx["proposed"] is None else idx["proposed"][q]

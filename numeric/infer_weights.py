@@ -67,6 +67,7 @@ class InferResult:
     design: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
+        """The result as a JSON-ready dict."""
         return {
             "q": list(self.q), "r": self.r, "gains": list(self.gains),
             "target": list(self.target), "residual": dict(self.residual),
@@ -80,7 +81,25 @@ class InferResult:
 def design_with_rule(num, den, q, r=1.0, lam_rule="coefficient", kd=None, delta=0.0,
                      pi=False):
     """:func:`numeric.qrawcp.design` plus the rule ``"kn"`` (added pole at ``-k_n``, see the
-    module docstring).  Returns the :class:`numeric.qrawcp.QrawcpResult`."""
+    module docstring).  Returns the :class:`numeric.qrawcp.QrawcpResult`.
+
+    Parameters
+    ----------
+    num, den : array_like or plant object
+        The all-pole plant (``den=None``: one plant object).
+    q : array_like
+        The diagonal of Q.
+    r : float, optional
+        R.
+    lam_rule : str, optional
+        The rule for the compensating pole: a rule of :func:`numeric.qrawcp.design` or ``"kn"``.
+    kd : float, optional
+        ``K_d`` for the rule ``"kd"``.
+    delta : float, optional
+        The offset of the rule ``"coefficient"``.
+    pi : bool, optional
+        The PI design.
+    """
     if isinstance(lam_rule, str) and lam_rule.strip().lower() == "kn":
         if pi:
             raise InputError("rule kn is for the PID design, not the PI design")
@@ -147,7 +166,48 @@ def infer_weights(num, den, gains, *, lam_rule: str = "coefficient", kd: float |
     (all-pole, highest power first) with ``lam_rule`` reproduces ``gains = (Kp, Ki, Kd)``
     (``(Kp, Ki)`` with ``pi``).  Rule ``kd`` uses ``kd`` or, when absent, the given Kd (then
     only Kp and Ki are fitted).  ``r`` is R (or its start with ``fit_r``).  See the module
-    docstring for the method and the meaning of ``exists``."""
+    docstring for the method and the meaning of ``exists``.
+
+    Parameters
+    ----------
+    num, den : array_like or plant object
+        The all-pole plant, highest power first (``den=None``: one plant object).
+    gains : sequence of float
+        ``(Kp, Ki, Kd)``, or ``(Kp, Ki)`` with ``pi``.
+    lam_rule : str, optional
+        The rule for the compensating pole (:func:`design_with_rule`).
+    kd : float, optional
+        ``K_d`` for the rule ``"kd"``.
+    delta : float, optional
+        The offset of the rule ``"coefficient"``.
+    r : float, optional
+        R, or its start with ``fit_r``.
+    fit_r : bool, optional
+        Fit R too.
+    bounds : tuple of float, optional
+        The box of each weight.
+    starts : int, optional
+        The number of seeded starts.
+    seed : int, optional
+        The seed of the starts.
+    tol : float, optional
+        The relative gain error under which a design counts as reproducing ``gains``.
+    pi : bool, optional
+        The PI design.
+
+    Returns
+    -------
+    InferResult
+
+    Examples
+    --------
+    The gains of a design with ``Q = diag(1, 4, 9)`` are reproduced by the search:
+
+    >>> d = design_with_rule([2], [1, 3, 2, 0], [1.0, 4.0, 9.0], lam_rule="kn")
+    >>> res = infer_weights([2], [1, 3, 2, 0], (d.Kp, d.Ki, d.Kd), lam_rule="kn", starts=1)
+    >>> res.exists, [round(q, 4) for q in res.q]
+    (True, [1.0, 4.0, 9.0])
+    """
     import scipy.optimize
 
     b0, den_m = _plant(num, den)

@@ -101,7 +101,13 @@ def validate_intervals(lower: Any, upper: Any) -> tuple[np.ndarray, np.ndarray]:
     """``(lower, upper)`` as float arrays (constant term first) after the checks every entry point
     shares: finite numbers, the same length 2..51 (degree 1..50), ``lower <= upper`` for every
     coefficient, and a leading interval that does not contain 0 (Kharitonov's theorem needs a
-    constant degree).  Raises a one-line :class:`InputError` otherwise."""
+    constant degree).  Raises a one-line :class:`InputError` otherwise.
+
+    Parameters
+    ----------
+    lower, upper : array_like
+        The coefficient bounds, constant term first.
+    """
     lo = _vector(lower, "lower")
     up = _vector(upper, "upper")
     if len(lo) != len(up):
@@ -140,7 +146,18 @@ def sign_condition(lower: Any, upper: Any) -> dict[str, Any]:
     fails the box contains a member that is not Hurwitz (one with ``a_k <= 0``, resp. ``>= 0``),
     and that member's extreme value of ``a_k`` is a coefficient of two of the four Kharitonov
     polynomials.  Returns ``{"holds", "leading_sign" (+1 | -1), "violations" (powers k),
-    "message"}``; validated by :func:`validate_intervals`."""
+    "message"}``; validated by :func:`validate_intervals`.
+
+    Parameters
+    ----------
+    lower, upper : array_like
+        The coefficient bounds, constant term first.
+
+    Examples
+    --------
+    >>> sign_condition([1, -1, 1], [2, 1, 1])["violations"]
+    [1]
+    """
     lo, up = validate_intervals(lower, upper)
     n = len(lo) - 1
     sign = 1 if lo[n] > 0 else -1
@@ -163,7 +180,18 @@ def sign_condition(lower: Any, upper: Any) -> dict[str, Any]:
 def is_hurwitz(coeffs: Sequence[float]) -> bool:
     """``True`` iff every root of ``c0 + c1 s + ... + cn s^n`` (constant first, ``cn != 0``)
     has a negative real part.  Exact: :func:`derive.routh.hurwitz_rational` (Routh's first
-    column in rational arithmetic) on the floats' exact binary values."""
+    column in rational arithmetic) on the floats' exact binary values.
+
+    Parameters
+    ----------
+    coeffs : sequence of float
+        The coefficients, constant term first.
+
+    Examples
+    --------
+    >>> is_hurwitz([6, 11, 6, 1]), is_hurwitz([1, 0, 1])
+    (True, False)
+    """
     return hurwitz_rational([Fraction(finite(x, "a polynomial coefficient")) for x in coeffs])
 
 
@@ -173,6 +201,16 @@ def roots(coeffs: Sequence[float]) -> np.ndarray:
     ``numpy.roots`` after the substitution ``s = 2^e z`` that balances ``|c0|`` against
     ``|cn|`` (exact: powers of 2), so coefficients spanning many decades do not overflow the
     companion matrix.  :class:`InputError` when a root itself is not a finite double.
+
+    Parameters
+    ----------
+    coeffs : sequence of float
+        The coefficients, constant term first.
+
+    Examples
+    --------
+    >>> roots([2, 3, 1]).real.round(6).tolist()
+    [-2.0, -1.0]
     """
     c = np.asarray(coeffs, dtype=float)
     nz = np.flatnonzero(c)
@@ -220,7 +258,19 @@ def kharitonov_polynomials(lower: Any, upper: Any) -> dict[str, np.ndarray]:
     interval polynomial ``[lower_k, upper_k]``; patterns (period 4 in ``k``): K1 = l l u u
     (``l0 + l1 s + u2 s^2 + u3 s^3 + l4 s^4 ...``), K2 = l u u l, K3 = u l l u, K4 = u u l l
     (thesis (6.9)-(6.12), (5.78)); see :mod:`derive.kharitonov`.  Validated by
-    :func:`validate_intervals`."""
+    :func:`validate_intervals`.
+
+    Parameters
+    ----------
+    lower, upper : array_like
+        The coefficient bounds, constant term first.
+
+    Examples
+    --------
+    >>> K = kharitonov_polynomials([1, 2, 3, 1], [2, 3, 4, 1])
+    >>> K["K1"].tolist(), K["K3"].tolist()
+    ([1.0, 2.0, 4.0, 1.0], [2.0, 2.0, 3.0, 1.0])
+    """
     lo, up = validate_intervals(lower, upper)
     n = len(lo) - 1
     out = {}
@@ -232,7 +282,13 @@ def kharitonov_polynomials(lower: Any, upper: Any) -> dict[str, np.ndarray]:
 
 def robustly_stable(lower: Any, upper: Any) -> bool:
     """Kharitonov's verdict: every member of the interval family is Hurwitz iff the four
-    Kharitonov polynomials are (exact Routh test on each)."""
+    Kharitonov polynomials are (exact Routh test on each).
+
+    Parameters
+    ----------
+    lower, upper : array_like
+        The coefficient bounds, constant term first.
+    """
     return all(is_hurwitz(c) for c in kharitonov_polynomials(lower, upper).values())
 
 
@@ -247,6 +303,11 @@ def reduced_verdict(lower: Any, upper: Any) -> dict[str, Any]:
     K4; >= 6: all four.  For a negative leading coefficient the family is negated and the names
     mapped back (K1 <-> K4, K2 <-> K3).  ``"sign_condition"`` holds the
     :func:`sign_condition` result.
+
+    Parameters
+    ----------
+    lower, upper : array_like
+        The coefficient bounds, constant term first.
     """
     polys = kharitonov_polynomials(lower, upper)
     lo, up = validate_intervals(lower, upper)
@@ -306,6 +367,7 @@ class KharitonovResult:
     Kharitonov polynomial ``{"name", "coefficients"}`` (a vertex of the box)."""
 
     def to_json(self) -> dict[str, Any]:
+        """The result as a JSON-ready dict."""
         return {
             "lower": self.lower, "upper": self.upper, "names": self.names,
             "polynomials": self.polynomials, "roots": self.roots, "hurwitz": self.hurwitz,
@@ -328,7 +390,23 @@ def kharitonov_analysis(lower: Any, upper: Any) -> KharitonovResult:
     inaccurate for ill-conditioned polynomials (high degree, clustered roots) or roots near the
     axis: ``roots_agree[i]`` says whether the roots' signs agree with the exact verdict.  The
     reduced and the full verdicts agree by the theorems (tested); a disagreement would be a bug
-    of this module and raises :class:`RuntimeError`, never a wrong answer."""
+    of this module and raises :class:`RuntimeError`, never a wrong answer.
+
+    Parameters
+    ----------
+    lower, upper : array_like
+        The coefficient bounds, constant term first.
+
+    Returns
+    -------
+    KharitonovResult
+
+    Examples
+    --------
+    >>> r = kharitonov_analysis([1, 2, 3, 1], [2, 3, 4, 1])
+    >>> r.robustly_stable, r.to_json()["test_set"]["polynomials"]
+    (True, ['K3'])
+    """
     polys = kharitonov_polynomials(lower, upper)
     lo, up = validate_intervals(lower, upper)
     n = len(lo) - 1
@@ -393,7 +471,22 @@ class IntervalPlant:
     @classmethod
     def point(cls, plant: Any, den: Any = None, what: str = "plant") -> IntervalPlant:
         """The plant ``num/den`` (any form :func:`numeric.plant_input.as_num_den` takes, not
-        normalised) as an interval plant of zero-width intervals."""
+        normalised) as an interval plant of zero-width intervals.
+
+        Parameters
+        ----------
+        plant : object
+            The plant, or its numerator when ``den`` is given.
+        den : object, optional
+            The denominator.
+        what : str, optional
+            The name of the input in error messages.
+
+        Examples
+        --------
+        >>> IntervalPlant.point([1], [1, 2, 1]).den_lower
+        (1.0, 2.0, 1.0)
+        """
         from numeric.plant_input import as_num_den
 
         n, d = as_num_den(plant, den, what=what)
@@ -405,7 +498,15 @@ class IntervalPlant:
         box (:class:`numeric.plant.PlantFile`; fixed parameters at nominal): each coefficient's
         exact range (:func:`derive.worst_case.box_extremes`, as ``pidkit plant analyse``
         computes them), rounded outward to floats.  The coefficients are bounded one by one:
-        an interval plant ignores that they share the parameters (module docstring)."""
+        an interval plant ignores that they share the parameters (module docstring).
+
+        Parameters
+        ----------
+        pf : PlantFile
+            A loaded plant file (:func:`numeric.plant.load`).
+        what : str, optional
+            The name of the input in error messages.
+        """
         from numeric.plant_analysis import _coefficient_box
 
         pe = pf.expressions
@@ -417,7 +518,15 @@ class IntervalPlant:
     def coerce(cls, p: Any, what: str) -> IntervalPlant:
         """``p`` as an :class:`IntervalPlant`: one already, a mapping with the four keys, a
         ``(num_lower, num_upper, den_lower, den_upper)`` tuple (constant term first), a plant
-        file (:meth:`from_plant_file`) or a point plant (:meth:`point`)."""
+        file (:meth:`from_plant_file`) or a point plant (:meth:`point`).
+
+        Parameters
+        ----------
+        p : object
+            The interval plant in one of the forms above.
+        what : str
+            The name of the input in error messages.
+        """
         from numeric.plant_input import is_plant
 
         if isinstance(p, IntervalPlant):
@@ -506,7 +615,23 @@ def _gains(gains: Any) -> tuple[tuple[float, float, float], tuple[float, float, 
 def loop_intervals(plant: Any, Kp: float, Ki: float, Kd: float) -> tuple[np.ndarray, np.ndarray]:
     """Coefficient bounds (constant first) of ``s d + n (Kd s^2 + Kp s + Ki)`` over an interval
     plant, each coefficient bounded on its own as in (5.74)/(5.77) -> (5.80)/(5.83); numeric
-    twin of :func:`derive.kharitonov.interval_loop_polynomial`."""
+    twin of :func:`derive.kharitonov.interval_loop_polynomial`.
+
+    Parameters
+    ----------
+    plant : IntervalPlant or tuple
+        The interval plant (:meth:`IntervalPlant.coerce`).
+    Kp, Ki, Kd : float
+        The PID gains.
+
+    Examples
+    --------
+    ``[1, 2] / (s^2 + [1, 2] s)`` under ``Kp = 1``, ``Ki = 0.5``:
+
+    >>> lo, hi = loop_intervals(([1], [2], [0, 1, 1], [0, 2, 1]), 1.0, 0.5, 0.0)
+    >>> lo.tolist(), hi.tolist()
+    ([0.5, 1.0, 1.0, 1.0], [1.0, 2.0, 2.0, 1.0])
+    """
     p = IntervalPlant.coerce(plant, "plant")
     Kp, Ki, Kd = (finite(g, name) for g, name in ((Kp, "Kp"), (Ki, "Ki"), (Kd, "Kd")))
     n = max(len(p.den_lower) + 1, len(p.num_lower) + 2) - 1
@@ -536,6 +661,7 @@ class CombinedPolynomial:
     roots: np.ndarray
 
     def to_json(self) -> dict[str, Any]:
+        """The polynomial as a JSON-ready dict."""
         return {"i": self.i, "j": self.j, "label": self.label, "equation": self.equation,
                 "coefficients": self.coefficients.tolist(), "hurwitz": self.hurwitz,
                 "roots": _roots_json(self.roots),
@@ -569,6 +695,21 @@ def combined_polynomials(
     whose numerators are single intervals and whose denominators have one uncertain
     coefficient).  These are vertices only; the physical answer is :func:`box_check` over the
     parameters.
+
+    Parameters
+    ----------
+    plant1_intervals : IntervalPlant or tuple
+        The cart loop's plant ``P1``.
+    plant2_intervals : IntervalPlant or tuple
+        The angle loop's plant ``P2``.
+    gains : tuple or mapping
+        ``((Kp1, Ki1, Kd1), (Kp2, Ki2, Kd2))``.
+    form : str, optional
+        ``"thesis"`` or ``"true"``.
+
+    Returns
+    -------
+    list of CombinedPolynomial
     """
     p1 = IntervalPlant.coerce(plant1_intervals, "plant1_intervals")
     p2 = IntervalPlant.coerce(plant2_intervals, "plant2_intervals")
@@ -634,6 +775,7 @@ class BoxCheckResult:
     tolerance: float
 
     def to_json(self) -> dict[str, Any]:
+        """The result as a JSON-ready dict."""
         return dict(self.__dict__)
 
 
@@ -733,6 +875,40 @@ def box_check(
 
     Sampling can miss a small unstable pocket; :func:`edge_check` is exact for affine families.
     Our own code (no library does this); the sample is the only randomness and is seeded.
+
+    Parameters
+    ----------
+    char_poly_func : callable
+        ``char_poly_func(**params)``: the coefficients, constant term first.
+    param_box : mapping
+        ``{name: (low, high)}``.
+    n_dense : int, optional
+        The number of quasi-random points besides the vertices.
+    seed : int, optional
+        The seed of the scrambled sequence.
+    method : str, optional
+        ``"sobol"`` or ``"halton"``.
+    vectorized : bool, optional
+        Call ``char_poly_func`` once with arrays of all points.
+    tolerance : float, optional
+        A point is unstable when its largest real part is ``>= -tolerance``.
+    max_reported : int, optional
+        The most unstable points kept in the result.
+
+    Returns
+    -------
+    BoxCheckResult
+
+    Examples
+    --------
+    ``s^3 + 3 s^2 + 2 s + k`` is Hurwitz for ``0 < k < 6`` (:func:`derive.routh.routh_analysis`):
+
+    >>> def char_poly(k):
+    ...     return [k, 2.0, 3.0, 1.0]
+    >>> box_check(char_poly, {"k": (0.5, 5.5)}, n_dense=64).stable
+    True
+    >>> box_check(char_poly, {"k": (0.5, 7.0)}, n_dense=64).stable
+    False
     """
     from scipy.stats import qmc
 
@@ -802,6 +978,7 @@ class EdgeCheckResult:
     unstable_edges: list[dict[str, Any]]
 
     def to_json(self) -> dict[str, Any]:
+        """The result as a JSON-ready dict."""
         return dict(self.__dict__)
 
 
@@ -846,7 +1023,29 @@ def edge_check(
     the box maps to a Hurwitz segment, decided with Bialas's eigenvalue test.  Affinity is
     checked numerically (midpoints of every edge and random points against the multilinear
     interpolation; relative ``affine_rtol``); a non-affine family is reported ``affine=False``
-    and ``stable=False`` is then *not* a verdict (use :func:`box_check`)."""
+    and ``stable=False`` is then *not* a verdict (use :func:`box_check`).
+
+    Parameters
+    ----------
+    char_poly_func : callable
+        ``char_poly_func(**params)``: the coefficients, constant term first.
+    param_box : mapping
+        ``{name: (low, high)}``.
+    affine_rtol : float, optional
+        The relative tolerance of the affinity check.
+    seed : int, optional
+        The seed of the random points of the affinity check.
+
+    Returns
+    -------
+    EdgeCheckResult
+
+    Examples
+    --------
+    >>> r = edge_check(lambda k: [k, 2.0, 3.0, 1.0], {"k": (0.5, 7.0)})
+    >>> r.affine, r.stable
+    (True, False)
+    """
     names, lo, hi = _box(param_box)
     k = len(names)
     verts = list(itertools.product(*[(0, 1) for _ in range(k)]))

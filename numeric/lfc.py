@@ -53,7 +53,10 @@ thesis, ERRATA): the usual practice is used and recorded in ``LfcResult.settings
 
 Method (our own, as :mod:`numeric.simulate`: python-control has no batched nonlinear LFC loop):
 the whole loop between the nonlinear blocks is one linear state-space model per case, inputs
-``w = (nonlinear block outputs, constant 1, loads)``, discretised *exactly* (matrix exponential
+``w = (nonlinear block outputs, constant 1, loads)``, its matrices generated from the block
+equations of :func:`derive.models.lfc.loop_state_space` (:mod:`numeric.models.lfc`: one
+generated NumPy function per structure, evaluated on the parameter arrays of the batch),
+discretised *exactly* (matrix exponential
 of the augmented matrix, :func:`numeric.simulate.expm`, batched over the cases) with ``w`` held
 over a step.  The piecewise-linear blocks are *modes* of that model, each discretised exactly
 and chosen at the start of a step (no event location):
@@ -90,8 +93,10 @@ import numpy as np
 
 from derive import inputs
 from derive.errors import InputError
+from numeric.discretise import exact_step, hold_generator
 from numeric.nonlinear import backlash, backlash_describing_tf, rate_limiter
-from numeric.simulate import PID, expm
+from numeric.response import Response
+from numeric.simulate import PID
 from numeric.validate import finite, uniform_grid
 
 __all__ = [
@@ -167,7 +172,19 @@ class AreaParams:
 
     def scaled(self, f: float) -> AreaParams:
         """Every parameter multiplied by ``f`` together (the thesis's ±50 %: f = 0.5, 1.5).
-        With ``H``, ``D`` the scaled ``H``, ``D`` determine ``K_P``, ``T_P`` again."""
+        With ``H``, ``D`` the scaled ``H``, ``D`` determine ``K_P``, ``T_P`` again.
+
+        Parameters
+        ----------
+        f : float
+            The factor (positive).
+
+        Examples
+        --------
+        >>> a = nominal("nonreheat")
+        >>> a.scaled(1.5).T_P == 1.5 * a.T_P, a.scaled(0.5).B is None
+        (True, True)
+        """
         f = finite(f, "scale factor")
         if not f > 0:
             raise InputError(f"scale factor must be positive, got {f}")
@@ -177,7 +194,21 @@ class AreaParams:
         return AreaParams(**kw)
 
     def replace(self, **kw) -> AreaParams:
-        """A copy with some fields changed (``K_P``/``T_P`` re-derived when H or D change)."""
+        """A copy with some fields changed (``K_P``/``T_P`` re-derived when H or D change).
+
+        Parameters
+        ----------
+        **kw : float or None
+            New values of fields of :class:`AreaParams` (another name raises
+            :class:`~derive.errors.InputError`).
+
+        Examples
+        --------
+        >>> a = newengland_area(H=5.0, D=2.0, T_G=0.1, T_T=0.3)
+        >>> b = a.replace(D=4.0)
+        >>> (a.K_P, a.T_P), (b.K_P, b.T_P)
+        ((0.5, 5.0), (0.25, 2.5))
+        """
         bad = set(kw) - set(_FIELDS)
         if bad:
             raise InputError(f"unknown LFC parameter(s): {', '.join(sorted(bad))}")
@@ -190,6 +221,14 @@ class AreaParams:
         return AreaParams(**new)
 
     def as_dict(self) -> dict:
+        """The fields that are set (not ``None``), by name.
+
+        Examples
+        --------
+        >>> sorted(nominal("reheat").as_dict()) == sorted(["K_P", "T_P", "T_G", "T_T", "R",
+        ...                                                 "T_R", "c"])
+        True
+        """
         return {n: getattr(self, n) for n in _FIELDS if getattr(self, n) is not None}
 
 
@@ -240,13 +279,41 @@ class MultiArea:
 
     def scaled(self, f: float, ties: bool = True) -> MultiArea:
         """Every area scaled by ``f`` (:meth:`AreaParams.scaled`); the tie-line coefficients too
-        unless ``ties=False``."""
+        unless ``ties=False``.
+
+        Parameters
+        ----------
+        f : float
+            The factor (positive).
+        ties : bool, optional
+            Scale the tie-line coefficients too.
+
+        Examples
+        --------
+        >>> two = nominal("two_area")
+        >>> two.scaled(2.0).T12 == 2 * two.T12, two.scaled(2.0, ties=False).T12 == two.T12
+        (True, True)
+        """
         g = finite(f, "scale factor") if ties else 1.0
         return MultiArea(tuple(a.scaled(f) for a in self.areas),
                          tuple((i, j, T * g) for i, j, T in self.ties))
 
     def replace(self, area: int | None = None, **kw) -> MultiArea:
-        """Change fields of one area (``area=i``) or of all areas (``area=None``)."""
+        """Change fields of one area (``area=i``) or of all areas (``area=None``).
+
+        Parameters
+        ----------
+        area : int, optional
+            The (zero-based) area to change; ``None``: every area.
+        **kw : float or None
+            New values of fields of :class:`AreaParams`.
+
+        Examples
+        --------
+        >>> two = nominal("two_area").replace(area=1, R=3.0)
+        >>> [a.R for a in two.areas] == [nominal("nonreheat").R, 3.0]
+        True
+        """
         areas = list(self.areas)
         idx = range(len(areas)) if area is None else [int(area)]
         for i in idx:
@@ -256,7 +323,25 @@ class MultiArea:
 
 def newengland_area(H, D, T_G, T_T, R=None, B=None) -> AreaParams:
     """An area of (6.33): ``G_P = 1/(2 H s + D)``; ``B = D + 1/R`` unless given; ``R`` defaults
-    to Case 4's 0.05."""
+    to Case 4's 0.05.
+
+    Parameters
+    ----------
+    H, D : float
+        Inertia constant and damping of (6.33).
+    T_G, T_T : float
+        Governor and turbine time constants (s).
+    R : float, optional
+        Droop (default Case 4's).
+    B : float, optional
+        Frequency bias (default ``D + 1/R``).
+
+    Examples
+    --------
+    >>> a = newengland_area(H=5.0, D=2.0, T_G=0.1, T_T=0.3, R=0.25)
+    >>> a.K_P, a.T_P, a.B                          # 1/D, 2H/D, D + 1/R
+    (0.5, 5.0, 6.0)
+    """
     if R is None:
         R = float(inputs.values("lfc_case_4")["R"])
     D = finite(D, "D")
@@ -289,6 +374,20 @@ def nominal(model: str):
     * ``"newengland"``: Table 6.7 (G3, G7, G9: H, D, T_G, T_T), R = 0.05, B_i = D_i + 1/R
       (Case 4).  The tie-line coefficients are NOT given by the thesis: ``NEWENGLAND_TIES``
       (T = 0.2 p.u./rad on the lines 1-2, 2-3 and the equivalent 1-3 line) is our assumption.
+
+    Parameters
+    ----------
+    model : {"nonreheat", "reheat", "two_area", "newengland"}
+        The model (module docstring).
+
+    Returns
+    -------
+    AreaParams or MultiArea
+
+    Examples
+    --------
+    >>> nominal("reheat").reheat, len(nominal("newengland").areas)
+    (True, 3)
     """
     model = _model(model)
     case1 = AreaParams(**_floats("lfc_case_1"))
@@ -358,7 +457,24 @@ def _open(model, a, gdb=None):
 def plant(model: str, params, gdb=None):
     """``G_G G_T G_P`` (droop not closed) as ``(num, den)``, highest power first.  For a
     :class:`MultiArea` a list with one pair per (isolated) area.  ``gdb`` with
-    ``model="describing"`` puts the describing function in the governor."""
+    ``model="describing"`` puts the describing function in the governor.
+
+    Parameters
+    ----------
+    model : {"nonreheat", "reheat", "two_area", "newengland"}
+        The model (module docstring).
+    params : AreaParams or MultiArea
+        The parameters.
+    gdb : dict, optional
+        The governor dead band (module docstring); only ``{"model": "describing", ...}``
+        changes the transfer function.
+
+    Examples
+    --------
+    >>> num, den = plant("nonreheat", nominal("nonreheat"))
+    >>> bool(num[0] == nominal("nonreheat").K_P), float(den[-1])      # G(0) = K_P
+    (True, 1.0)
+    """
     model, areas, multi = _areas_of(model, params)
     out = [_open(model, a, gdb) for a in areas]
     return out if multi else out[0]
@@ -367,7 +483,29 @@ def plant(model: str, params, gdb=None):
 def loop_plant(model: str, params, *, bias: bool = False, gdb=None):
     """The plant the PID sees, droop closed: ``G = G_G G_T G_P/(1 + G_G G_T G_P/R)`` (6.1),
     in the form ``(R num, R den + num)`` of (6.2), (6.4), (6.33); ``bias=True`` multiplies by
-    the area's ``B`` ((6.7)).  A list per area for a :class:`MultiArea`."""
+    the area's ``B`` ((6.7)).  A list per area for a :class:`MultiArea`.
+
+    Parameters
+    ----------
+    model : {"nonreheat", "reheat", "two_area", "newengland"}
+        The model (module docstring).
+    params : AreaParams or MultiArea
+        The parameters.
+    bias : bool, optional
+        Multiply by the area's ``B`` (keyword only; needs ``B``).
+    gdb : dict, optional
+        The governor dead band (module docstring); only ``{"model": "describing", ...}``
+        changes the transfer function.
+
+    Examples
+    --------
+    The static gain is ``K_P R/(R + K_P)``:
+
+    >>> a = nominal("nonreheat")
+    >>> num, den = loop_plant("nonreheat", a)
+    >>> bool(np.isclose(num[-1] / den[-1], a.K_P * a.R / (a.R + a.K_P)))
+    True
+    """
     model, areas, multi = _areas_of(model, params)
     out = []
     for a in areas:
@@ -384,7 +522,29 @@ def loop_plant(model: str, params, *, bias: bool = False, gdb=None):
 
 def load_path(model: str, params: AreaParams, pid: PID, gdb=None):
     """Single-area load path ``Δf/ΔP_d = -G_P/(1 + G_G G_T G_P (1/R + C))`` as (num, den)
-    (ideal or filtered PID; ERRATA Chapter 6 simulation convention)."""
+    (ideal or filtered PID; ERRATA Chapter 6 simulation convention).
+
+    Parameters
+    ----------
+    model : {"nonreheat", "reheat"}
+        A single-area model.
+    params : AreaParams
+        The area.
+    pid : numeric.simulate.PID
+        The controller (``pid.N``: the derivative filter, else ideal).
+    gdb : dict, optional
+        The governor dead band (module docstring); only ``{"model": "describing", ...}``
+        changes the transfer function.
+
+    Examples
+    --------
+    With an integral term the load path has a zero at ``s = 0`` (no steady-state error):
+
+    >>> from numeric.simulate import PID
+    >>> num, den = load_path("nonreheat", nominal("nonreheat"), PID(1.0, 0.5, 0.2))
+    >>> bool(num[-1] == 0), len(den)
+    (True, 5)
+    """
     model, areas, multi = _areas_of(model, params)
     if multi:
         raise InputError("load_path is defined for one area")
@@ -414,12 +574,14 @@ def _trim(p):
 
 # ------------------------------------------------------------------------------- simulation
 @dataclass
-class LfcResult:
+class LfcResult(Response):
     """``t`` [nt]; ``df`` (frequency deviation), ``ace`` (area control error; single area:
     ``Δf``) and ``u`` (controller outputs) ``[B, areas, nt]``; ``ptie`` (net tie-line power
     deviation of each area) ``[B, areas, nt]`` or None for one area; ``settings`` records the
     model, placement of the nonlinear blocks, anti-windup scheme, step, units; ``finite``
-    [B] is False for a case whose states overflowed (diverged)."""
+    [B] is False for a case whose states overflowed (diverged).  A
+    :class:`numeric.response.Response`: diverged = ``~finite``, at the first sample of a signal
+    that is not finite or reaches 1e12 (the states' bound)."""
 
     t: np.ndarray
     df: np.ndarray
@@ -429,32 +591,17 @@ class LfcResult:
     settings: dict = field(default_factory=dict)
     finite: np.ndarray | None = None
 
+    SIGNALS = ("df", "ptie", "ace", "u")
+    OUTPUTS = ("df", "ptie")
+    INPUTS = ("u",)
 
-class _Lin:
-    """A linear expression ``cx . x + cw . w`` over the states and the inputs of the loop."""
+    def _divergence_index(self):
+        return self._first_bad(1e12)
 
-    __slots__ = ("x", "w")
-
-    def __init__(self, n, nw):
-        self.x = np.zeros(n)
-        self.w = np.zeros(nw)
-
-    def __add__(self, o):
-        r = _Lin(0, 0)
-        r.x, r.w = self.x + o.x, self.w + o.w
-        return r
-
-    def __sub__(self, o):
-        r = _Lin(0, 0)
-        r.x, r.w = self.x - o.x, self.w - o.w
-        return r
-
-    def __mul__(self, k):
-        r = _Lin(0, 0)
-        r.x, r.w = self.x * k, self.w * k
-        return r
-
-    __rmul__ = __mul__
+    def _diverged_flags(self):
+        if self.finite is None:
+            return self._divergence_index() >= 0
+        return ~np.asarray(self.finite, dtype=bool)
 
 
 def _as_cases(params, model):
@@ -585,6 +732,8 @@ class _Structure:
                 k += 1
             self.st.append(d)
         self.n = k
+        #: per area the state names in index order (derive.models.lfc.loop_state_space)
+        self.area_states = tuple(tuple(sorted(d, key=d.get)) for d in self.st)
         # nonlinear blocks in evaluation order: literal rate limiters (input: turbine states),
         # backlashes (input: governor state), limited turbine integrators (input: backlash out)
         self.blocks = []  # (area, kind)
@@ -620,155 +769,51 @@ class _Structure:
         return out
 
 
-def _assemble(S: _Structure, model, mp, pids, grc, gdb):
-    """Matrices of one case: the base (all modes 0) ``A [n, n]``, ``Bw [n, nw]``, the per-area
-    rows a mode changes (``rows``: turbine row ``t``, integrator row ``z``, the turbine
-    derivative with the backlash engaged upwards/downwards), the block input rows ``Q`` and the
-    governor-output rate rows ``Qdot`` (backlash direction), and the output rows (with the error
-    rows ``e`` for the integrator clamp)."""
-    n, nw = S.n, S.nw
-    areas = mp.areas if isinstance(mp, MultiArea) else (mp,)
-    Tm = mp.tie_matrix() if isinstance(mp, MultiArea) else np.zeros((1, 1))
+def _assemble(S: _Structure, cases, pid_rows, grc, gdb):
+    """Matrices of the batch, generated from :func:`derive.models.lfc.loop_state_space`
+    (:mod:`numeric.models.lfc`, one call on the parameter arrays): the base (all modes 0)
+    ``A [B, n, n]``, ``Bw [B, n, nw]``, the per-area rows a mode changes (``rows``: turbine row
+    ``t``, integrator row ``z``, the limited row ``lim``, the turbine derivative with the
+    backlash engaged upwards/downwards ``[B, n + nw]``), the block input rows ``Q`` and the
+    governor-output rate rows ``Qdot`` (backlash direction) ``[B, nq, n + nw]``, and the output
+    rows ``[B, areas, n + nw]`` (with the error rows ``e`` for the integrator clamp)."""
+    from numeric.models import lfc as mlfc
 
-    def X(k):
-        e = _Lin(n, nw)
-        e.x[k] = 1.0
-        return e
-
-    def W(k):
-        e = _Lin(n, nw)
-        e.w[k] = 1.0
-        return e
-
-    zero = _Lin(n, nw)
-    deriv = [dict() for _ in areas]  # state name -> expression (mode independent)
-    q_rows = [None] * S.nq
-    rows = []  # per area: what the modes change
-    qdot_rows = [None] * S.nq
-    out = {"df": [], "ptie": [], "ace": [], "u": [], "e": []}
-    df = [X(S.st[i]["f"]) for i in range(len(areas))]
-    ptie = [X(S.st[i]["p"]) if S.multi else zero for i in range(len(areas))]
-    ptie_dot = []
-    for i in range(len(areas)):
-        acc = zero
-        for j in range(len(areas)):
-            if Tm[i, j]:
-                acc = acc + 2.0 * math.pi * Tm[i, j] * (df[i] - df[j])
-        ptie_dot.append(acc)
-    for i, a in enumerate(areas):
-        st = S.st[i]
-        pid = pids[i]
-        # turbine output P_T and generated power P_G
-        if "r" in st:
-            P_T = a.c * X(st["t"]) + (1.0 - a.c) * X(st["r"])
-        else:
-            P_T = X(st["t"])
-        gov_rl = (i, "grc_rl") in S.bidx and grc["where"] == "governor"
-        if (i, "grc_rl") in S.bidx and not gov_rl:
-            j = S.bidx[(i, "grc_rl")]
-            q_rows[j] = P_T
-            P_G = W(j)
-        else:
-            P_G = P_T
-        P_d = W(S.load0 + i)
-        Kp_sys, Tp = a.K_P, a.T_P
-        df_dot = (Kp_sys * (P_G - P_d - ptie[i]) - df[i]) * (1.0 / Tp)
-        if S.multi:
-            ace = a.B * df[i] + ptie[i]
-            ace_dot = a.B * df_dot + ptie_dot[i]
-        else:
-            ace, ace_dot = df[i], df_dot
-        e, e_dot = ace * -1.0, ace_dot * -1.0
-        # PID
-        u = pid.Kp * e + pid.Ki * X(st["z"])
-        if "d" in st and pid.Kd != 0.0:
-            Nf = pid.N
-            u = u + pid.Kd * Nf * (e - Nf * X(st["d"]))
-            deriv[i]["d"] = e - Nf * X(st["d"])
-        else:
-            u = u + pid.Kd * e_dot
-            if "d" in st:
-                deriv[i]["d"] = zero
-        deriv[i]["z"] = e
-        v = u - df[i] * (1.0 / a.R)
-        # governor (+ describing-function GDB)
-        g = X(st["g"])
-        deriv[i]["g"] = (v - g) * (1.0 / a.T_G)
-        if gdb is not None and gdb["model"] == "describing":
-            kk = gdb["N2"] / gdb["omega0"]
-            y_g = (kk / a.T_G) * v + (gdb["N1"] - kk / a.T_G) * g
-        else:
-            y_g = g
-        if gov_rl:  # literal rate limiter on the valve position
-            j = S.bidx[(i, "grc_rl")]
-            q_rows[j] = y_g
-            y_g = W(j)
-        xt = X(st["t"])
-        gov_lim = grc is not None and grc["where"] == "governor"
-        info = {"t": st["t"], "z": st["z"], "one": S.one,
-                "lim": st["g"] if gov_lim else st["t"]}
-        if (i, "backlash") in S.bidx:
-            j = S.bidx[(i, "backlash")]
-            q_rows[j] = y_g
-            # direction of the valve: the governor state's rate (a held limiter output: none)
-            qdot_rows[j] = None if gov_rl else deriv[i]["g"]
-            G_out = W(j)
-            h = 0.5 * gdb["width"]
-            info["up"] = (y_g - h * W(S.one) - xt) * (1.0 / a.T_T)
-            info["down"] = (y_g + h * W(S.one) - xt) * (1.0 / a.T_T)
-        else:
-            G_out = y_g
-        lin_t = (G_out - xt) * (1.0 / a.T_T)
-        if (i, "grc_aw") in S.bidx:
-            q_rows[S.bidx[(i, "grc_aw")]] = deriv[i]["g"] if gov_lim else lin_t
-        deriv[i]["t"] = lin_t
-        rows.append(info)
-        if "r" in st:
-            deriv[i]["r"] = (xt - X(st["r"])) * (1.0 / a.T_R)
-        deriv[i]["f"] = df_dot
-        if S.multi:
-            deriv[i]["p"] = ptie_dot[i]
-        out["df"].append(df[i])
-        out["ptie"].append(ptie[i])
-        out["ace"].append(ace)
-        out["u"].append(u)
-        out["e"].append(e)
-    # check the evaluation order of the blocks (block j may use outputs of blocks < j only)
-    for j, q in enumerate(q_rows):
-        if np.any(q.w[j:S.nq] != 0.0):
+    areas = [c.areas if isinstance(c, MultiArea) else (c,) for c in cases]
+    ties = [c.tie_matrix() if isinstance(c, MultiArea) else np.zeros((1, 1)) for c in cases]
+    values = mlfc.loop_values(areas, pid_rows, ties, gdb)
+    gov_lim = grc is not None and grc["where"] == "governor"
+    M = mlfc.loop_matrices(S.area_states, tuple(S.blocks), S.multi,
+                           gdb is not None and gdb["model"] == "describing", gov_lim, values)
+    Q = M["Q"]
+    # the evaluation order of the blocks: block j may use outputs of blocks < j only
+    for j in range(S.nq):
+        if np.any(Q[:, j, S.n + j:S.n + S.nq] != 0.0):
             raise AssertionError("nonlinear block depends on itself or a later block")
-    A = np.zeros((n, n))
-    Bw = np.zeros((n, nw))
-    for i in range(len(areas)):
-        for name, expr in deriv[i].items():
-            A[S.st[i][name]] = expr.x
-            Bw[S.st[i][name]] = expr.w
-    Q = (np.array([q.x for q in q_rows]).reshape(S.nq, n),
-         np.array([q.w for q in q_rows]).reshape(S.nq, nw))
-    zrow = _Lin(n, nw)
-    Qd = (np.array([(q or zrow).x for q in qdot_rows]).reshape(S.nq, n),
-          np.array([(q or zrow).w for q in qdot_rows]).reshape(S.nq, nw))
-    O = {k: (np.array([e.x for e in v]), np.array([e.w for e in v])) for k, v in out.items()}
-    return (A, Bw, rows), Q, Qd, O
+    rows = [{"t": st["t"], "z": st["z"], "one": S.one, "lim": st["g"] if gov_lim else st["t"],
+             "up": M["up"][:, i], "down": M["down"][:, i]} for i, st in enumerate(S.st)]
+    O = {k: M[k] for k in ("df", "ptie", "ace", "u", "e")}
+    return (M["A"], M["Bw"], rows), Q, M["Qd"], O
 
 
 def _mode_matrices(base, digits, grc):
-    """``(A, Bw)`` of one mode (per area ``(b, g)``, see :class:`_Structure`)."""
+    """``(A, Bw)`` ``[B, ...]`` of one mode (per area ``(b, g)``, see :class:`_Structure`)."""
     A0, Bw0, rows = base
+    n = A0.shape[1]
     A, Bw = A0.copy(), Bw0.copy()
     for info, (b, g) in zip(rows, digits, strict=True):
         if b:  # backlash engaged: the turbine is driven by the valve position -+ w/2
             expr = info["up"] if b == 1 else info["down"]
-            A[info["t"]] = expr.x
-            Bw[info["t"]] = expr.w
+            A[:, info["t"]] = expr[:, :n]
+            Bw[:, info["t"]] = expr[:, n:]
         if g:  # the limited stage (turbine or governor) moves at the limit rate
             row = info["lim"]
-            A[row] = 0.0
-            Bw[row] = 0.0
-            Bw[row, info["one"]] = grc["rate"] if g in (1, 3) else grc["falling"]
+            A[:, row] = 0.0
+            Bw[:, row] = 0.0
+            Bw[:, row, info["one"]] = grc["rate"] if g in (1, 3) else grc["falling"]
             if g in (3, 4):
-                A[info["z"]] = 0.0
-                Bw[info["z"]] = 0.0
+                A[:, info["z"]] = 0.0
+                Bw[:, info["z"]] = 0.0
     return A, Bw
 
 
@@ -785,6 +830,44 @@ def simulate_lfc(model: str, params, controllers, t, *, load=0.01, t_load=1.0, g
     ``grc``/``gdb``/``anti_windup`` (True = "clamp", "turbine", False = "none"): the nonlinear
     blocks (module docstring).  ``N``: derivative filter for the PIDs that have none (None:
     ideal derivative).
+
+    Parameters
+    ----------
+    model : {"nonreheat", "reheat", "two_area", "newengland"}
+        The model (module docstring).
+    params : AreaParams, MultiArea or list of them
+        The case(s).
+    controllers : PID, tuple of PID or list of them
+        One PID per area; a list over the batch.
+    t : array_like
+        Uniform time grid from 0 (s).
+    load : float or sequence of float, optional
+        The load step(s) (p.u. MW); keyword only, as every parameter below.
+    t_load : float or sequence of float, optional
+        When the load steps (s).
+    grc : dict, optional
+        The generation rate constraint (module docstring).
+    gdb : dict, optional
+        The governor dead band (module docstring).
+    anti_windup : bool or str, optional
+        ``True``/``"clamp"``, ``"turbine"`` or ``False``/``"none"``.
+    N : float, optional
+        Derivative filter for the PIDs that have none.
+
+    Returns
+    -------
+    LfcResult
+
+    Examples
+    --------
+    The final value of a load step under a PI(D) is zero (the integral action), as the load
+    path's zero at ``s = 0`` says:
+
+    >>> from numeric.simulate import PID
+    >>> t = np.linspace(0.0, 60.0, 601)
+    >>> r = simulate_lfc("nonreheat", nominal("nonreheat"), PID(1.0, 0.5, 0.2), t)
+    >>> r.df.shape, bool(r.df.min() < -1e-3), bool(abs(r.df[0, 0, -1]) < 1e-4)
+    ((1, 1, 601), True, True)
     """
     model = _model(model)
     t, dt = uniform_grid(t)
@@ -833,29 +916,11 @@ def simulate_lfc(model: str, params, controllers, t, *, load=0.01, t_load=1.0, g
     S = _Structure(n_areas, reheat, filt, multi, grc, gdb, aw)
     n, nw = S.n, S.nw
     W_ = n + nw
-    bases = []
-    Qx = np.zeros((Bn, S.nq, n))
-    Qw = np.zeros((Bn, S.nq, nw))
-    Qdx = np.zeros((Bn, S.nq, n))
-    Qdw = np.zeros((Bn, S.nq, nw))
-    keys = ("df", "ptie", "ace", "u", "e")
-    outs = {k: [np.zeros((Bn, n_areas, n)), np.zeros((Bn, n_areas, nw))] for k in keys}
-    for b in range(Bn):
-        base, Q, Qd, O = _assemble(S, model, cases[b], pid_rows[b], grc, gdb)
-        bases.append(base)
-        Qx[b], Qw[b] = Q
-        Qdx[b], Qdw[b] = Qd
-        for k in outs:
-            outs[k][0][b], outs[k][1][b] = O[k]
+    base, Qz, Qdz, outs = _assemble(S, cases, pid_rows, grc, gdb)
 
     def generator(mode_id: int) -> np.ndarray:
         """``[B, W, W]`` generator of the augmented ``[x, w]`` (w held) in one mode."""
-        G = np.zeros((Bn, W_, W_))
-        digits = S.digits(mode_id)
-        for b in range(Bn):
-            A, Bw = _mode_matrices(bases[b], digits, grc)
-            G[b, :n, :n], G[b, :n, n:] = A, Bw
-        return G
+        return hold_generator(*_mode_matrices(base, S.digits(mode_id), grc))
 
     cache: dict = {}
 
@@ -863,7 +928,7 @@ def simulate_lfc(model: str, params, controllers, t, *, load=0.01, t_load=1.0, g
         """Exact ZOH step ``[B, n, n + nw]`` of one mode (computed on first use)."""
         M = cache.get(mode_id)
         if M is None:
-            M = cache[mode_id] = np.ascontiguousarray(expm(generator(mode_id) * dt)[:, :n, :])
+            M = cache[mode_id] = np.ascontiguousarray(exact_step(generator(mode_id), dt, n))
         return M
 
     # loads: value at grid points (right limits); the step containing t_load is split
@@ -875,9 +940,7 @@ def simulate_lfc(model: str, params, controllers, t, *, load=0.01, t_load=1.0, g
         k = int(np.searchsorted(t, tl[i], side="left")) - 1  # t[k] < tl <= t[k+1]
         if 0 <= k < nt - 1 and t[k] < tl[i] < t[k + 1] - 1e-12 * dt:
             split.setdefault(k, []).append((i, t[k + 1] - tl[i]))
-    Qz = np.concatenate([Qx, Qw], axis=2)  # [B, nq, n + nw]
-    Qdz = np.concatenate([Qdx, Qdw], axis=2)
-    Ez = np.concatenate(outs["e"], axis=2)  # [B, areas, n + nw]
+    Ez = outs["e"]  # [B, areas, n + nw]
     # stages: blocks of one kind for all areas at once, in the order of S.blocks
     stages = []
     for kind in ("grc_rl", "backlash", "grc_aw"):
@@ -949,15 +1012,14 @@ def simulate_lfc(model: str, params, controllers, t, *, load=0.01, t_load=1.0, g
                 for i, tau in split[k]:
                     for mid in (np.unique(ids) if ids is not None else [0]):
                         sel = slice(None) if ids is None else ids == mid
-                        gam = expm(generator(int(mid)) * tau)[:, :n, n + S.load0 + i]
+                        gam = exact_step(generator(int(mid)), tau, n)[:, :, n + S.load0 + i]
                         x[sel] += gam[sel] * amp[i]
             else:
                 x = np.matmul(Mk, z[:, :, None])[:, :, 0]
             z[:, :n] = x
         rec = {}
         for key in ("df", "ptie", "ace", "u"):
-            C = np.concatenate(outs[key], axis=2)  # [B, areas, n + nw]
-            rec[key] = np.einsum("ban,kbn->bak", C, Z)
+            rec[key] = np.einsum("ban,kbn->bak", outs[key], Z)  # outs: [B, areas, n + nw]
         X = Z[:, :, :n]
         fin = np.all(np.isfinite(X), axis=(0, 2)) & (np.nanmax(np.abs(X), axis=(0, 2)) < 1e12)
     settings = {

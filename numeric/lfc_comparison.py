@@ -135,11 +135,18 @@ class GainSet:
         return (self.Kp, self.Ki, self.Kd)
 
     def pid(self, N=None):
-        """The gains as a :class:`numeric.simulate.PID` (ideal derivative unless ``N``)."""
+        """The gains as a :class:`numeric.simulate.PID` (ideal derivative unless ``N``).
+
+        Parameters
+        ----------
+        N : float, optional
+            The derivative filter's coefficient (the ideal derivative when ``None``).
+        """
         from numeric.simulate import PID
         return PID(self.Kp, self.Ki, self.Kd, N=N)
 
     def to_json(self) -> dict:
+        """The gain set as a JSON-ready dict."""
         d = asdict(self)
         d["label"] = self.label
         d["reference"] = self.reference
@@ -151,7 +158,15 @@ class GainSet:
 
 def area(model: str = "nonreheat", scale: float = 1.0):
     """Nominal single-area parameters (:func:`numeric.lfc.nominal`), every parameter multiplied
-    by ``scale`` (the thesis's +-50 % plants: ``scale = 0.5, 1.5``)."""
+    by ``scale`` (the thesis's +-50 % plants: ``scale = 0.5, 1.5``).
+
+    Parameters
+    ----------
+    model : str, optional
+        ``"nonreheat"`` or ``"reheat"``.
+    scale : float, optional
+        The factor on every parameter.
+    """
     if model not in ("nonreheat", "reheat"):
         raise InputError(f"model must be 'nonreheat' or 'reheat', not {model!r}")
     p = lfc.nominal(model)
@@ -186,7 +201,32 @@ def load_response(p, gains, t, *, model: str = "nonreheat", load: float = 0.01,
                   t_load: float = 1.0) -> np.ndarray:
     """Δf (Hz) of a single-area loop with PID ``gains = (Kp, Ki, Kd)`` (ideal derivative) for a
     load step ``load`` at ``t_load``, on the grid ``t``; exact (poles and residues; our own, see
-    the module docstring).  Unstable loops raise :class:`InputError`."""
+    the module docstring).  Unstable loops raise :class:`InputError`.
+
+    Parameters
+    ----------
+    p : AreaParams
+        The area's parameters (:func:`area`).
+    gains : tuple of float
+        ``(Kp, Ki, Kd)``.
+    t : array_like
+        The time grid (s).
+    model : str, optional
+        ``"nonreheat"`` or ``"reheat"``.
+    load : float, optional
+        The load step (p.u.).
+    t_load : float, optional
+        When the load steps (s).
+
+    Examples
+    --------
+    The integral action brings the frequency deviation back to zero:
+
+    >>> import numpy as np
+    >>> df = load_response(area(), (0.5, 0.5, 0.2), np.linspace(0, 20, 2001))
+    >>> round(float(df.min()), 4) < 0, abs(round(float(df[-1]), 6))
+    (True, 0.0)
+    """
     t = np.asarray(t, dtype=float)
     finite_real(load, "load")
     num, den = _closed_loop(p, model, gains)
@@ -229,7 +269,19 @@ def load_response(p, gains, t, *, model: str = "nonreheat", load: float = 0.01,
 
 def load_indices(p, gains, *, model: str = "nonreheat", conventions: dict | None = None) -> dict:
     """ISE, IAE, ITSE, ITAE (2.32) of :func:`load_response` under :data:`FIT_CONVENTIONS`
-    (trapezoidal rule, time weight from 0), in absolute units."""
+    (trapezoidal rule, time weight from 0), in absolute units.
+
+    Parameters
+    ----------
+    p : AreaParams
+        The area's parameters (:func:`area`).
+    gains : tuple of float
+        ``(Kp, Ki, Kd)``.
+    model : str, optional
+        ``"nonreheat"`` or ``"reheat"``.
+    conventions : dict, optional
+        Overrides of :data:`FIT_CONVENTIONS`.
+    """
     c = dict(FIT_CONVENTIONS, **(conventions or {}))
     t = np.linspace(0.0, c["horizon"], int(round(c["horizon"] / c["dt"])) + 1)
     y = load_response(p, gains, t, model=model, load=c["load"], t_load=c["t_load"])
@@ -252,7 +304,23 @@ def infer_gains(p, printed, *, model: str = "nonreheat", scale=INDEX_SCALE,
     (four numbers as printed, ``value = printed * scale``) in the least-squares sense of the
     log-ratios.  Returns the gains and ``{"regenerated": {...}, "rms_log_residual": r}``.  Four
     numbers for three gains: the residual says how well *any* PID explains the column.  The
-    starts are tried in order until one reaches an rms log-residual below ``good``."""
+    starts are tried in order until one reaches an rms log-residual below ``good``.
+
+    Parameters
+    ----------
+    p : AreaParams
+        The area's parameters (:func:`area`).
+    printed : sequence of 4 float
+        ISE, IAE, ITSE, ITAE as printed.
+    model : str, optional
+        ``"nonreheat"`` or ``"reheat"``.
+    scale : dict, optional
+        The printed scale of each index (``value = printed * scale``).
+    starts : sequence of tuple, optional
+        The starting gains, tried in order.
+    good : float, optional
+        The rms log-residual at which the search stops.
+    """
     target = np.array([float(v) * scale[k] for v, k in zip(printed, INDICES, strict=True)])
     if np.any(~np.isfinite(target)) or np.any(target <= 0):
         raise InputError("printed indices must be positive numbers")
@@ -287,7 +355,13 @@ def comparison_gains(model: str = "nonreheat") -> dict[str, GainSet]:
     """The comparison gain sets for ``model`` (``"nonreheat"``: all four; ``"reheat"``: Tan,
     Padhan & Majhi, Anwar & Pan, the rows of Table 6.5).  All ``inferred`` (module docstring);
     the two-area study reuses the non-reheat sets per area (the thesis: 'identical to the one
-    used for the single area situation')."""
+    used for the single area situation').
+
+    Parameters
+    ----------
+    model : str, optional
+        ``"nonreheat"`` or ``"reheat"``.
+    """
     if model not in ("nonreheat", "reheat"):
         raise InputError(f"no comparison controllers for model {model!r}")
     p = area(model)

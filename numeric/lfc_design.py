@@ -61,7 +61,25 @@ def lfc_plant(model: str, params: Any = None, *, worst: bool = False,
               box=None) -> tuple[list[float], list[float]]:
     """``(num, den)`` (highest power first, ``den`` monic) of the all-pole plant for QRAWCP.
     ``params``: mapping or ``numeric.lfc.AreaParams`` (default the thesis's nominal values);
-    ``worst``: the denominator is g3 of :func:`numeric.worst_case.worst_case` over ``box``."""
+    ``worst``: the denominator is g3 of :func:`numeric.worst_case.worst_case` over ``box``.
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    params : mapping or AreaParams, optional
+        The plant parameters (the thesis's nominal values when ``None``).
+    worst : bool, optional
+        Use g3 of the worst-case box as the denominator.
+    box : mapping, optional
+        The parameter box of ``worst``.
+
+    Examples
+    --------
+    >>> num, den = lfc_plant("nonreheat")
+    >>> num, [round(c, 4) for c in den]
+    ([250.0], [1.0, 15.8833, 42.4583, 106.25])
+    """
     model = dw._model(model)
     p = nwc._params(model, params)
     fixed = {k: (v, v) for k, v in p.items()}
@@ -77,7 +95,25 @@ def lfc_plant(model: str, params: Any = None, *, worst: bool = False,
 def qrawcp_lfc(model: str, params: Any = None, q=None, r: float = 1.0, rule: str = "kn", *,
                worst: bool = False, box=None):
     """QRAWCP PID (:class:`numeric.qrawcp.QrawcpResult`) for the LFC plant of
-    :func:`lfc_plant`; ``q`` defaults to :data:`INFERRED_Q` padded with ones for order 4."""
+    :func:`lfc_plant`; ``q`` defaults to :data:`INFERRED_Q` padded with ones for order 4.
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    params : mapping or AreaParams, optional
+        The plant parameters (the thesis's nominal values when ``None``).
+    q : array_like, optional
+        The diagonal of Q (:data:`INFERRED_Q` when ``None``).
+    r : float, optional
+        R.
+    rule : str, optional
+        The rule for the compensating pole (:func:`numeric.infer_weights.design_with_rule`).
+    worst : bool, optional
+        Design for the worst-case plant.
+    box : mapping, optional
+        The parameter box of ``worst``.
+    """
     num, den = lfc_plant(model, params, worst=worst, box=box)
     n = len(den) - 1
     if q is None:
@@ -104,6 +140,7 @@ class Lfc632:
     notes: list = field(default_factory=list)
 
     def to_json(self) -> dict:
+        """The comparison as a JSON-ready dict."""
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
 
@@ -112,7 +149,23 @@ def compare_632(model: str = "nonreheat", params: Any = None, q=None, r: float =
     """Evaluate the printed and the corrected (6.32) (third-order plants: ``nonreheat``,
     ``newengland``) with the LQR of ``Q = diag(q)``, R = ``r`` in our convention (``B = e_3``),
     i.e. ``R_thesis = r 𝒦^2`` with (6.14)'s ``B = [0, 0, 𝒦]^T``; the Riccati solution is the
-    same in both conventions."""
+    same in both conventions.
+
+    Parameters
+    ----------
+    model : str, optional
+        ``"nonreheat"`` or ``"newengland"``.
+    params : mapping or AreaParams, optional
+        The plant parameters (the thesis's nominal values when ``None``).
+    q : array_like, optional
+        The diagonal of Q.
+    r : float, optional
+        R in our convention (``B = e_3``).
+    worst : bool, optional
+        Use the worst-case plant (g3) over ``box``.
+    box : mapping, optional
+        The parameter box of ``worst``.
+    """
     num, den = lfc_plant(model, params, worst=worst, box=box)
     if len(den) != 4:
         raise InputError("(6.13)-(6.32) are for the third-order plants (nonreheat, newengland)")

@@ -105,6 +105,33 @@ def kalman(A, C, W, V, G=None, *, B=None) -> KalmanResult:
     must be symmetric positive semi-definite and ``V`` (p x p) symmetric positive definite;
     scalars are accepted for 1 x 1 matrices.  Raises :class:`InputError` otherwise, and when
     (A, C) is not detectable or the Riccati equation has no stabilising solution.
+
+    Parameters
+    ----------
+    A : array_like
+        The state matrix (n x n).
+    C : array_like
+        The output matrix (p x n).
+    W : array_like or float
+        The process-noise intensity (q x q, symmetric positive semi-definite).
+    V : array_like or float
+        The measurement-noise intensity (p x p, symmetric positive definite).
+    G : array_like, optional
+        The process-noise input matrix (n x q).
+    B : array_like, optional
+        The control input matrix: the default ``G``.
+
+    Returns
+    -------
+    KalmanResult
+        The gain ``L`` (n x p), the filter Riccati solution and the filter poles.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A, B = np.array([[0.0, 1.0], [-1.0, -2.0]]), np.array([[0.0], [1.0]])
+    >>> np.round(kalman(A, np.array([[1.0, 0.0]]), 1.0, 0.1, B=B).L.ravel(), 4).tolist()
+    [0.9382, 0.4401]
     """
     A = _finite_matrix(A, "A")
     n = A.shape[0]
@@ -206,6 +233,21 @@ def compensator_tf(Ac, Bc, Cc) -> tuple[list, list]:
     """``Cc (sI - Ac)^-1 Bc`` as (num, den), highest power first, den = det(sI - Ac) monic.
 
     SISO: ``num`` one list of length n; otherwise ``num[i][j]`` (Cc row i, Bc column j).
+
+    Parameters
+    ----------
+    Ac, Bc, Cc : array_like
+        The compensator's state-space matrices.
+
+    Returns
+    -------
+    num, den : list
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> compensator_tf(np.array([[-1.]]), np.array([[2.]]), np.array([[3.]]))
+    ([6.0], [1.0, 1.0])
     """
     den = np.real(np.poly(Ac))
     nums = []
@@ -249,6 +291,42 @@ def lqg(A, B=None, C=None, Q=None, R=None, W=None, V=None, G=None) -> LqgResult:
     Raises :class:`InputError` for wrong shapes, Q not PSD, R or V not positive definite,
     W not PSD, (A, B) not stabilisable, (A, C) not detectable, or no stabilising Riccati
     solution.
+
+    Parameters
+    ----------
+    A : array_like or plant object
+        The state matrix (n x n), or a plant object in place of ``A, B, C``.
+    B : array_like, optional
+        The input matrix (n x m).
+    C : array_like, optional
+        The output matrix (p x n).
+    Q : array_like, optional
+        The state weight of the regulator (n x n, PSD).
+    R : array_like or float, optional
+        The input weight of the regulator (m x m, positive definite).
+    W : array_like or float, optional
+        The process-noise intensity (PSD).
+    V : array_like or float, optional
+        The measurement-noise intensity (positive definite).
+    G : array_like, optional
+        The process-noise input matrix (default ``B``).
+
+    Returns
+    -------
+    LqgResult
+
+    Examples
+    --------
+    The plant ``3/(s^3 + 2 s^2 + 5 s + 1)`` of ``pidkit lqg``: the closed-loop poles are the
+    regulator's and the filter's together (the separation principle):
+
+    >>> import numpy as np
+    >>> r = lqg(*canonical_realisation([3], [1, 2, 5, 1]), np.diag([1, 2, 3]), 0.5, 2.0, 0.1)
+    >>> poles = np.sort_complex(np.concatenate([r.regulator_poles, r.filter_poles]))
+    >>> bool(np.allclose(np.sort_complex(r.closed_loop_poles), poles))
+    True
+    >>> round(float(r.compensator_dc_gain), 4)
+    0.0582
     """
     from numeric.lqr import _state_space
     from numeric.plant_input import is_plant
@@ -299,6 +377,17 @@ def canonical_realisation(num, den=None) -> tuple[np.ndarray, np.ndarray, np.nda
     The plant is anything :func:`numeric.plant_input.as_num_den` takes (``den=None``: one
     plant object).  ``num`` must be a nonzero constant (an all-pole plant): a numerator with
     zeros needs ``C = [b0, b1, ...]`` and is not supported here (InputError says so).
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The constant numerator ``b0``, or one plant object (``den`` left out).
+    den : array_like, optional
+        The denominator's coefficients, highest power first.
+
+    Returns
+    -------
+    A, B, C : ndarray
     """
     from numeric.lqr import canonical_form
     from numeric.plant_input import as_num_den

@@ -66,6 +66,22 @@ def canonical_form(den) -> tuple[np.ndarray, np.ndarray]:
     python-control system, an object with ``as_floats()``, whose denominator is used); it is
     normalised to be monic, ``s^n + a_{n-1} s^{n-1} + ... + a0``.  The last row of ``A`` is
     ``[-a0, ..., -a_{n-1}]``.
+
+    Parameters
+    ----------
+    den : array_like or plant object
+        The denominator's coefficients, highest power first, or a plant object (its denominator).
+
+    Returns
+    -------
+    A : ndarray, shape (n, n)
+    B : ndarray, shape (n, 1)
+
+    Examples
+    --------
+    >>> A, B = canonical_form([1, 2, 1])
+    >>> A.tolist(), B.ravel().tolist()
+    ([[0.0, 1.0], [-1.0, -2.0]], [0.0, 1.0])
     """
     if is_plant(den):
         den = as_num_den(den)[1]
@@ -141,6 +157,33 @@ def lqr(A, B, Q=None, R=None) -> LqrResult:
     shapes, Q not symmetric positive semi-definite, R not symmetric positive definite, (A, B) not
     stabilisable, or a Riccati equation without a stabilising solution (typically (Q, A) has an
     undetectable mode on the imaginary axis).
+
+    Parameters
+    ----------
+    A : array_like or StateSpace or plant object
+        The state matrix (n x n), or a system in place of ``A, B`` (then ``Q`` and ``R`` follow).
+    B : array_like, optional
+        The input matrix (n x m); with a system as ``A`` this is ``Q``.
+    Q : array_like, optional
+        The state weight (n x n, symmetric positive semi-definite).
+    R : array_like or float, optional
+        The input weight (m x m, symmetric positive definite).
+
+    Returns
+    -------
+    LqrResult
+        ``K`` (m x n), ``P`` (the ARE solution) and the closed-loop ``poles``.
+
+    Examples
+    --------
+    The double-pole plant ``1/(s + 1)^2`` in the canonical form (3.12), ``Q = I``, ``R = 1``:
+
+    >>> import numpy as np
+    >>> result = lqr(*canonical_form([1, 2, 1]), np.eye(2), 1.0)
+    >>> np.round(result.K, 4).tolist()
+    [[0.4142, 0.4142]]
+    >>> bool(np.all(result.poles.real < 0))
+    True
     """
     if _state_space(A):
         if R is not None:
@@ -213,7 +256,26 @@ def _positive_vector(x, name: str) -> np.ndarray:
 
 
 def bryson(x_max, u_max) -> tuple[np.ndarray, np.ndarray]:
-    """Bryson's rule (Section 3.1.4): ``q_ii = 1/x_i,max^2``, ``r_jj = 1/u_j,max^2``."""
+    """Bryson's rule (Section 3.1.4): ``q_ii = 1/x_i,max^2``, ``r_jj = 1/u_j,max^2``.
+
+    Parameters
+    ----------
+    x_max : array_like
+        The largest acceptable value of each state.
+    u_max : array_like
+        The largest acceptable value of each input.
+
+    Returns
+    -------
+    Q, R : ndarray
+        Diagonal weights.
+
+    Examples
+    --------
+    >>> Q, R = bryson([2.0, 0.5], [10.0])
+    >>> Q.diagonal().tolist(), R.diagonal().tolist()
+    ([0.25, 4.0], [0.01])
+    """
     x = _positive_vector(x_max, "x_max")
     u = _positive_vector(u_max, "u_max")
     return np.diag(1.0 / x**2), np.diag(1.0 / u**2)
@@ -221,7 +283,26 @@ def bryson(x_max, u_max) -> tuple[np.ndarray, np.ndarray]:
 
 def modified_bryson(x_max, u_max, alpha, beta, rho) -> tuple[np.ndarray, np.ndarray]:
     """Modified Bryson's rule (Section 3.1.4): ``q_ii = alpha_i^2/x_i,max^2``,
-    ``r_jj = rho beta_j^2/u_j,max^2`` with ``sum alpha_i^2 = 1`` and ``sum beta_j^2 = 1``."""
+    ``r_jj = rho beta_j^2/u_j,max^2`` with ``sum alpha_i^2 = 1`` and ``sum beta_j^2 = 1``.
+
+    Parameters
+    ----------
+    x_max : array_like
+        The largest acceptable value of each state.
+    u_max : array_like
+        The largest acceptable value of each input.
+    alpha : array_like
+        The states' relative weights, ``sum alpha_i^2 = 1``.
+    beta : array_like
+        The inputs' relative weights, ``sum beta_j^2 = 1``.
+    rho : float
+        The weight of the input term against the state term.
+
+    Returns
+    -------
+    Q, R : ndarray
+        Diagonal weights.
+    """
     x = _positive_vector(x_max, "x_max")
     u = _positive_vector(u_max, "u_max")
     al = np.atleast_1d(np.array(alpha, dtype=float))

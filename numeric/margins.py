@@ -44,7 +44,31 @@ def pid_loop(num, den=None, Kp: float | None = None, Ki: float = 0.0, Kd: float 
     """Loop ``L = G C`` of a plant ``num/den`` and a PID as ``(L_num, L_den)`` (3.105):
     ``C = (Kd s^2 + Kp s + Ki)/s`` (ideal) or ``Kp + Ki/s + Kd N s/(s+N)`` (filtered).
     The plant is anything :func:`numeric.plant_input.as_num_den` takes (``den=None``: ``num``
-    is a plant object and the gains follow by keyword, ``pid_loop(G, Kp=1.0, Ki=0.5)``)."""
+    is a plant object and the gains follow by keyword, ``pid_loop(G, Kp=1.0, Ki=0.5)``).
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    Kp : float
+        The proportional gain (required).
+    Ki, Kd : float, optional
+        The integral and derivative gains.
+    N : float, optional
+        The derivative filter's coefficient (``None``: the ideal PID).
+
+    Returns
+    -------
+    L_num, L_den : ndarray
+
+    Examples
+    --------
+    >>> num, den = pid_loop([1], [1, 2, 1], Kp=1.0, Ki=0.5)
+    >>> num.tolist(), den.tolist()
+    ([1.0, 0.5], [1.0, 2.0, 1.0, 0.0])
+    """
     num, den = as_num_den(num, den, static=True)
     if Kp is None:
         raise InputError("pid_loop needs Kp (after a plant object, by keyword: "
@@ -79,7 +103,17 @@ def _S_abs(num, den, w):
 
 def sensitivity_peak(num, den=None, extra=()) -> tuple[float, float]:
     """``(||S||_inf, w_peak)`` of ``S = den/(den + num)`` (w_peak = 0 or inf for the limits);
-    ``den=None``: ``num`` is the loop as one object (e.g. ``QrawcpResult.loop_tf()``)."""
+    ``den=None``: ``num`` is the loop as one object (e.g. ``QrawcpResult.loop_tf()``).
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The loop's numerator, or the loop as one object (``den`` left out).
+    den : array_like, optional
+        The loop's denominator.
+    extra : sequence of float, optional
+        Extra frequencies (rad/s) added to the search grid of ``|S|``.
+    """
     num, den = _loop(num, den)
     w = _freq_grid(num, den, extra)
     with np.errstate(all="ignore"):
@@ -116,7 +150,27 @@ def loop_robustness(num, den=None) -> dict:
 
     The loop is anything :func:`numeric.plant_input.as_num_den` takes (static gains allowed):
     ``(num, den)`` lists, or one object with ``den=None``, e.g. ``loop_robustness(
-    design(G).loop_tf())`` or ``loop_robustness(*pid_loop(G, Kp=1.0, Ki=0.5))``."""
+    design(G).loop_tf())`` or ``loop_robustness(*pid_loop(G, Kp=1.0, Ki=0.5))``.
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The loop's numerator, or the loop as one object (``den`` left out).
+    den : array_like, optional
+        The loop's denominator.
+
+    Returns
+    -------
+    dict
+        ``gm_db``, ``wpc``, ``pm_deg``, ``wgc``, ``sensitivity_peak``, ``w_sensitivity_peak``,
+        ``delay_margin``, ``delay_margin_exact`` and ``closed_loop_stable``.
+
+    Examples
+    --------
+    >>> m = loop_robustness(*pid_loop([1], [1, 2, 1], Kp=1.0, Ki=0.5))
+    >>> round(m["pm_deg"], 2), round(m["sensitivity_peak"], 3), round(m["delay_margin"], 3)
+    (79.29, 1.214, 2.417)
+    """
     import control
 
     num, den = _loop(num, den)

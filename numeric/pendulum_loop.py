@@ -8,13 +8,17 @@ Fig. 5.2 (batched, exact discretisation of the linear loop) but has neither stat
 the RIPS but only on the nonlinear model; both step numpy arrays, whose per-call overhead
 dominates a batch of one (a 10 s nonlinear CIPS run at 1 ms takes seconds).  Section 5.6
 simulates *every* controller on the linear *or* the nonlinear model with the hardware's
-actuator limit and must answer at once, so this module steps one loop in plain Python floats:
-classical RK4 on ``[plant state, controller state]`` with the controller output ``u``
-evaluated (and saturated) at every stage.  The nonlinear right-hand sides are the SymPy models
-of :mod:`derive.models.cips` (Lagrange, the parameter groups of
+actuator limit and must answer at once, so this module steps one loop with its right-hand side
+in plain Python floats: classical RK4 (:func:`numeric.discretise.rk4_step`, the kernel of the
+batched simulators too) on the small array ``[plant state, controller state]`` with the
+controller output ``u`` evaluated (and saturated) at every stage.  The nonlinear right-hand
+sides are the SymPy models of :mod:`derive.models.cips` (Lagrange, the parameter groups of
 ``grouped_equations_of_motion``) and :mod:`derive.models.rips` (Euler-Lagrange (B.1)-(B.3)),
 turned into ``math``-module code by :func:`derive.codegen.generate` (``backend="math"``:
-scalar code; its numpy backend generates code for batches).  Nothing is typed from the thesis.
+scalar code; its numpy backend generates code for batches): the generated functions are
+:func:`numeric.models.cips.accelerations_fn` and
+:func:`numeric.models.rips.accelerations_fixed_fn`, the same ones (with the numpy backend) as
+the batched simulators'.  Nothing is typed from the thesis.
 
 API
 ---
@@ -41,20 +45,22 @@ API
 - :func:`simulate` ``(plant, controller, t, x0, reference=0.0, *, model="linear"|"nonlinear",
   u_limit=None, substeps=None) -> LoopResult`` (``t``, ``X [nt, 4]``, ``u`` = the saturated
   plant input, ``u_demand`` = the controller output, ``r``, ``saturated`` fraction,
-  ``diverged_at``, ``settings``).  ``substeps=None`` picks the RK4 step from the spectral radius
-  rho of the linear closed loop: ``h <= 0.5/rho`` (``|h lambda| <= 0.5``: the
-  fastest mode integrated to ~3e-4 per step, the slow ones far better) and ``h <= dt``.
+  ``diverged_at``, ``settings``, ``state_names``; a :class:`numeric.response.Response`).
+  ``substeps=None`` picks the RK4 step from the spectral radius rho of the linear closed loop:
+  ``h <= 0.5/rho`` (``|h lambda| <= 0.5``: the fastest mode integrated to ~3e-4 per step, the
+  slow ones far better) and ``h <= dt``.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from derive.errors import InputError
+from numeric.discretise import rk4_step
+from numeric.response import Response
 from numeric.validate import finite, uniform_grid
 
 __all__ = [
@@ -81,7 +87,24 @@ DIVERGED = 1e6
 
 @dataclass(frozen=True)
 class Plant:
-    """A pendulum plant: linear model ``X' = A X + B v``, scalar nonlinear ``rhs(X, v)``."""
+    """A pendulum plant: linear model ``X' = A X + B v``, scalar nonlinear ``rhs(X, v)``.
+
+    Parameters
+    ----------
+    name : str
+        ``"cips"`` or ``"rips"``.
+    A : ndarray, shape (4, 4)
+    B : ndarray, shape (4, 1)
+        The linear model.
+    rhs : callable
+        ``rhs(X, v) -> dX/dt`` (four floats in, a 4-tuple out): the nonlinear model.
+    state_names : tuple of str
+        The names of the four states.
+    tracked : int
+        The index of the state the reference acts on.
+    params : dict
+        The parameters the plant was built with.
+    """
 
     name: str
     A: np.ndarray
@@ -95,7 +118,21 @@ class Plant:
 @dataclass(frozen=True)
 class Controller:
     """``z' = Ak z + Bk y``, ``u = Ck z + Dk y``, ``y = [r, X_0..X_3]``; ``z0`` is filled by
-    ``initial(y0)`` (filter states at steady state) when given."""
+    ``initial(y0)`` (filter states at steady state) when given.
+
+    Parameters
+    ----------
+    Ak : array_like, shape (n, n)
+    Bk : array_like, shape (n, 5)
+    Ck : array_like, shape (1, n)
+    Dk : array_like, shape (1, 5)
+        The controller's matrices (finite; ``n = 0``: a static gain).
+    label : str, optional
+        Its name in figures and ``settings``.
+    initial : callable or None, optional
+        ``initial(y0) -> z0``, the initial controller state for the initial input ``y0``
+        (default: zero).
+    """
 
     Ak: np.ndarray
     Bk: np.ndarray
@@ -126,10 +163,12 @@ class Controller:
 
 
 @dataclass
-class LoopResult:
+class LoopResult(Response):
     """``t`` [nt]; ``X`` [nt, 4]; ``u`` the plant input (saturated), ``u_demand`` the controller
     output, ``r`` the reference [nt]; ``saturated``: fraction of samples at the limit;
-    ``diverged_at``: first time a state left ``|X| < DIVERGED`` (None if never)."""
+    ``diverged_at``: first time a state left ``|X| < DIVERGED`` (None if never);
+    ``state_names`` of ``X``.  A :class:`numeric.response.Response` of one case: its signals
+    are given batch first, time last (``X`` as ``[1, 4, nt]``, ``u`` as ``[1, nt]``)."""
 
     t: np.ndarray
     X: np.ndarray
@@ -139,33 +178,45 @@ class LoopResult:
     saturated: float
     diverged_at: float | None
     settings: dict = field(default_factory=dict)
+    state_names: tuple = ()
+
+    SIGNALS = ("X", "u", "u_demand", "r")
+    OUTPUTS = ("X",)
+    INPUTS = ("u",)
+    STATES = ("X",)
+    LABELS = {"X": "state_names"}
+
+    def _batched(self, name, a):
+        return a.T[None] if a.ndim == 2 else a[None]
+
+    def _divergence_index(self):
+        if self.diverged_at is None:
+            return np.array([-1])
+        return np.array([int(np.searchsorted(np.asarray(self.t, float), self.diverged_at))])
 
 
 # ------------------------------------------------------------------------------- plants
-@functools.cache
-def _cips_rhs_fn():
-    """Scalar (math-module) code of the CIPS accelerations in the groups sigma, kappa, M_t
-    (Appendix A angle), from :func:`derive.models.cips.grouped_equations_of_motion`."""
-    from derive import codegen
-    from derive.models import cips as dcips
-
-    S = dcips.symbols()
-    G = dcips.grouped_equations_of_motion()
-    args = (S.xd, S.th, S.thd, S.F, S.sigma, S.kappa, S.Mt, S.g, S.b, S.d)
-    return codegen.generate("cips_accelerations_scalar", {"xdd": G.xdd, "thdd": G.thdd}, args,
-                            doc="CIPS accelerations in the groups sigma, kappa, M_t (Appendix "
-                                "A angle), scalar code for the nonlinear loop.", backend="math")
-
-
 def cips_plant(params=None) -> Plant:
     """The CIPS (:class:`numeric.cips.Params`, default Table 5.1 with g = 9.81, ka = 15):
     states ``(x, xd, theta, thetad)`` in the thesis's angle (the negative of Appendix A's),
-    input ``u`` (``F = ka u``); the linear model is the Jacobian of the nonlinear one."""
+    input ``u`` (``F = ka u``); the linear model is the Jacobian of the nonlinear one.
+
+    Parameters
+    ----------
+    params : Params, dict or None, optional
+        The CIPS parameters (:class:`numeric.cips.Params` or a dict of them; default Table 5.1
+        with the recorded settings).
+
+    Returns
+    -------
+    Plant
+    """
     from numeric import cips
+    from numeric.models import cips as mcips
 
     p = params if isinstance(params, cips.Params) else cips._param_list(params)[0]
     A, B, _ = cips.linear_model(p, set="exact", model="linearised", damping=True)
-    acc = _cips_rhs_fn()
+    acc = mcips.accelerations_fn("math")
     sigma = p.J + p.m * p.l**2
     kappa = p.m * p.l
     Mt = p.Mc + p.m
@@ -180,36 +231,35 @@ def cips_plant(params=None) -> Plant:
     return Plant("cips", A, B, rhs, ("x", "xdot", "theta", "thetadot"), 0, p.as_dict())
 
 
-@functools.lru_cache(maxsize=32)
-def _rips_rhs_fn(pvals: tuple):
-    """Scalar code of the RIPS accelerations (Euler-Lagrange (B.1)-(B.3), upright alpha = 0,
-    the sign convention of (3.146)) with the parameters folded in."""
-    import sympy
-
-    from derive import codegen
-    from derive.models import rips as drips
-
-    S = drips.symbols()
-    f = drips.state_equations("V", True, *drips.MODEL, False)
-    sub = {sym: sympy.Float(v, 17) for sym, v in zip(S.PARAMS, pvals, strict=True)}
-    exprs = {"thdd": f[2].xreplace(sub), "aldd": f[3].xreplace(sub)}
-    return codegen.generate("rips_accelerations_scalar", exprs,
-                            (S.th, S.al, S.thd, S.ald, S.Vm),
-                            doc="RIPS accelerations (B.1)-(B.3), upright alpha = 0, parameters "
-                                "folded in; scalar code for the nonlinear loop.", backend="math")
-
-
 def rips_plant(params: dict | None = None) -> Plant:
     """The RIPS (Table B.1 with ``params`` overriding, :func:`numeric.rips.resolve`): states
-    ``(theta, alpha, thetad, alphad)``, input the motor voltage."""
+    ``(theta, alpha, thetad, alphad)``, input the motor voltage.
+
+    Parameters
+    ----------
+    params : dict or None, optional
+        Overrides of Table B.1 (:func:`numeric.rips.resolve`).
+
+    Returns
+    -------
+    Plant
+
+    Examples
+    --------
+    >>> P = rips_plant()
+    >>> P.name, P.state_names[:2], P.A.shape
+    ('rips', ('theta', 'alpha'), (4, 4))
+    """
     from numeric import rips
+    from numeric.models import rips as mrips
 
     p = rips.resolve(params)
     A, B, _, _ = rips.linear_model(p)
-    acc = _rips_rhs_fn(tuple(float(p[n]) for n in rips.PARAM_NAMES))
+    acc = mrips.accelerations_fixed_fn(tuple(float(p[n]) for n in rips.PARAM_NAMES), False,
+                                       "math")
 
     def rhs(X, v):
-        a = acc(X[0], X[1], X[2], X[3], v)
+        a = acc(X[1], X[2], X[3], v)
         return (X[2], X[3], a["thdd"], a["aldd"])
 
     return Plant("rips", A, B, rhs, ("theta", "alpha", "thetadot", "alphadot"), 0, p)
@@ -217,7 +267,27 @@ def rips_plant(params: dict | None = None) -> Plant:
 
 # --------------------------------------------------------------------------- controllers
 def state_feedback(K, nbar: float = 1.0, label: str = "state feedback") -> Controller:
-    """``u = nbar r - K X`` (full-state feedback; no controller state)."""
+    """``u = nbar r - K X`` (full-state feedback; no controller state).
+
+    Parameters
+    ----------
+    K : array_like, 4 entries
+        The state-feedback gain.
+    nbar : float, optional
+        The reference gain (:func:`reference_gain`).
+    label : str, optional
+        The controller's name.
+
+    Returns
+    -------
+    Controller
+
+    Examples
+    --------
+    >>> c = state_feedback([1.0, 2.0, 3.0, 4.0], nbar=0.5)
+    >>> c.order, c.Dk.tolist()
+    (0, [[0.5, -1.0, -2.0, -3.0, -4.0]])
+    """
     K = np.asarray(K, float).reshape(-1)
     if K.size != 4:
         raise InputError(f"the state-feedback gain needs 4 entries, got {K.size}")
@@ -228,7 +298,29 @@ def state_feedback(K, nbar: float = 1.0, label: str = "state feedback") -> Contr
 
 def reference_gain(A, B, K, out: int = 0) -> float:
     """``nbar = -1 / (e_out^T (A - B K)^-1 B)``: the static gain from ``r`` to ``X_out`` of
-    ``X' = (A - B K) X + B nbar r`` is one (reference tracking by a gain, 5.6.1 (ii))."""
+    ``X' = (A - B K) X + B nbar r`` is one (reference tracking by a gain, 5.6.1 (ii)).
+
+    Parameters
+    ----------
+    A : array_like, shape (4, 4)
+    B : array_like, shape (4, 1)
+        The plant's linear model.
+    K : array_like, 4 entries
+        The state-feedback gain.
+    out : int, optional
+        The index of the tracked state.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    A double integrator ``X = (x, xd)`` under ``u = -K X`` tracks ``x`` with ``nbar = K_1``:
+
+    >>> float(reference_gain([[0.0, 1.0], [0.0, 0.0]], [0.0, 1.0], [4.0, 3.0]))
+    4.0
+    """
     A = np.asarray(A, float)
     B = np.asarray(B, float).reshape(-1, 1)
     Acl = A - B @ np.asarray(K, float).reshape(1, -1)
@@ -246,7 +338,29 @@ def cips_two_loop_pid(gains, N: float | None = None, label: str = "two-loop PID"
     """The two-loop PID of Fig. 5.2 / [1]: ``u = C2[0 - theta] - C1[r - x]``,
     ``gains = (Kp1, Ki1, Kd1, Kp2, Ki2, Kd2)`` (cart loop C1, angle loop C2), the derivative
     on the measurement: ideal (``N=None``, from the velocity states) or ``Kd N s/(s + N)`` with
-    the filter started at steady state (the derivative term is 0 at t = 0)."""
+    the filter started at steady state (the derivative term is 0 at t = 0).
+
+    Parameters
+    ----------
+    gains : sequence of 6 floats
+        ``(Kp1, Ki1, Kd1, Kp2, Ki2, Kd2)``.
+    N : float or None, optional
+        The derivative filter (positive); ``None``: an ideal derivative.
+    label : str, optional
+        The controller's name.
+
+    Returns
+    -------
+    Controller
+
+    Examples
+    --------
+    The two integrators merge into one state; each filtered derivative adds one:
+
+    >>> from derive.cips_mass import GAINS_LQR as gains  # the printed design (5.17)
+    >>> cips_two_loop_pid(gains).order, cips_two_loop_pid(gains, N=100.0).Ak.diagonal().tolist()
+    (1, [0.0, -100.0, -100.0])
+    """
     g = [finite(v, f"gain {k}") for k, v in zip(("Kp1", "Ki1", "Kd1", "Kp2", "Ki2", "Kd2"),
                                                 np.ravel(gains), strict=True)]
     if len(g) != 6:
@@ -318,7 +432,26 @@ def _minimal(Ak, Bk, Ck, Dk, label) -> Controller:
 def from_rips_controller(c) -> Controller:
     """A :class:`numeric.rips.Controller` (input ``[r, theta_m, alpha_m]``) in this module's
     form (input ``[r, theta, alpha, thetad, alphad]``: the velocity columns are zero), its
-    integrators merged and its filters started at steady state (:func:`_minimal`)."""
+    integrators merged and its filters started at steady state (:func:`_minimal`).
+
+    Parameters
+    ----------
+    c : numeric.rips.Controller
+        The controller (input ``[r, theta_m, alpha_m]``).
+
+    Returns
+    -------
+    Controller
+
+    Examples
+    --------
+    The PID pair of :func:`numeric.rips.pid_pair` has four states, two of them integrators:
+
+    >>> from numeric import rips
+    >>> pair = rips.pid_pair((1.0, 0.5, 0.1, 30.0, 0.0, 2.0))
+    >>> pair.Ak.shape[0], from_rips_controller(pair).order
+    (4, 3)
+    """
     n = c.Ak.shape[0]
     Bk = np.zeros((n, 5))
     Bk[:, :3] = c.Bk
@@ -329,7 +462,30 @@ def from_rips_controller(c) -> Controller:
 
 def closed_loop_matrix(plant: Plant, controller: Controller) -> np.ndarray:
     """The linear closed loop (no saturation) in ``[X, z]``: ``[[A + B Dx, B Ck], [Bx, Ak]]``
-    (``Dx``, ``Bx``: the state columns of ``Dk``, ``Bk``)."""
+    (``Dx``, ``Bx``: the state columns of ``Dk``, ``Bk``).
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant.
+    controller : Controller
+        The controller.
+
+    Returns
+    -------
+    ndarray, shape (4 + n, 4 + n)
+
+    Examples
+    --------
+    With state feedback it is ``A - B K``:
+
+    >>> import numpy as np
+    >>> P = rips_plant()
+    >>> K = np.array([-1.0, 16.8, -0.5, 1.25])
+    >>> M = closed_loop_matrix(P, state_feedback(K))
+    >>> bool(np.allclose(M, P.A - P.B.reshape(4, 1) @ K[None, :]))
+    True
+    """
     A, B = plant.A, plant.B.reshape(4, 1)
     c = controller
     n = c.order
@@ -358,7 +514,45 @@ def simulate(plant: Plant, controller: Controller, t, x0, reference=0.0, *,
              substeps: int | None = None) -> LoopResult:
     """Run ``controller`` on ``plant`` from ``x0`` (4 states) over the uniform grid ``t``
     (module docstring).  The reference is linear between its samples; ``u_limit``: the plant
-    input is ``clip(u, -u_limit, u_limit)``."""
+    input is ``clip(u, -u_limit, u_limit)``.
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant (:func:`cips_plant`, :func:`rips_plant`).
+    controller : Controller
+        The controller.
+    t : array_like
+        The uniform time grid.
+    x0 : array_like, 4 entries
+        The initial plant state.
+    reference : float, array_like or callable, optional
+        The reference (a number, ``[nt]`` samples or a callable of ``t``).
+    model : {"linear", "nonlinear"}, optional
+        The plant model.
+    u_limit : float or None, optional
+        The actuator limit (positive; ``None``: none).
+    substeps : int or None, optional
+        RK4 steps per sample (``None``: from the closed loop's spectral radius).
+
+    Returns
+    -------
+    LoopResult
+
+    Examples
+    --------
+    An LQR design on the RIPS's linear model moves the nonlinear arm to 0.5 rad with the
+    reference gain of :func:`reference_gain`:
+
+    >>> import control, numpy as np
+    >>> P = rips_plant()
+    >>> K = control.lqr(P.A, P.B, np.diag([1.0, 1.0, 0.0, 0.0]), 1.0)[0]
+    >>> c = state_feedback(K, reference_gain(P.A, P.B, K))
+    >>> res = simulate(P, c, np.linspace(0.0, 5.0, 501), [0.0, 0.0, 0.0, 0.0], reference=0.5,
+    ...                model="nonlinear", u_limit=5.0)
+    >>> round(float(res.X[-1, 0]), 6), res.diverged_at
+    (0.5, None)
+    """
     t, dt = uniform_grid(t)
     if model not in MODELS:
         raise InputError(f"model must be 'linear' or 'nonlinear', got {model!r}")
@@ -393,17 +587,20 @@ def simulate(plant: Plant, controller: Controller, t, x0, reference=0.0, *,
     Bk = [list(map(float, row)) for row in c.Bk]
     Ck = [float(v) for v in c.Ck.reshape(-1)]
     Dk = [float(v) for v in c.Dk.reshape(-1)]
-    rng = range(n)
     lin = model == "linear"
     f_nl = plant.rhs
     hi = lim if lim is not None else math.inf
 
     a = [tuple(row) for row in A]
     Dr, D0, D1, D2, D3 = Dk
-    ctrl_rows = [(tuple(Ak[i]), *Bk[i]) for i in rng]
+    ctrl_rows = [(tuple(Ak[i]), *Bk[i]) for i in range(n)]
     zc = tuple(Ck)
 
-    def deriv(X, z, rr):
+    def deriv(s, rr):
+        """``(d[X, z]/dt, u, v)`` at the state ``s = [X, z]`` (numpy; plain floats inside)."""
+        vals = s.tolist()
+        X = vals[:4]
+        z = vals[4:]
         x0_, x1_, x2_, x3_ = X
         u = Dr * rr + D0 * x0_ + D1 * x1_ + D2 * x2_ + D3 * x3_
         for ci, zi in zip(zc, z, strict=False):
@@ -416,43 +613,36 @@ def simulate(plant: Plant, controller: Controller, t, x0, reference=0.0, *,
             dX = f_nl(X, v)
         dz = [sum(aij * zj for aij, zj in zip(ai, z, strict=False)) + br * rr + b0 * x0_ + b1 * x1_
               + b2 * x2_ + b3 * x3_ for ai, br, b0, b1, b2, b3 in ctrl_rows]
-        return dX, dz, u, v
+        return np.array([*dX, *dz]), u, v
+
+    def f(s, rr):
+        return deriv(s, rr)[0]
 
     nt = t.size
     Xout = np.full((nt, 4), np.nan)
     U = np.full(nt, np.nan)
     Ud = np.full(nt, np.nan)
-    X = [float(v) for v in x0]
-    z = [float(v) for v in z0]
+    S = np.array([*(float(v) for v in x0), *(float(v) for v in z0)])  # [X, z]
     diverged = None
     try:
-        for k in range(nt):
-            dX1, dz1, u1, v1 = deriv(X, z, r[k])
-            Xout[k] = X
-            U[k], Ud[k] = v1, u1
-            if k + 1 == nt:
-                break
-            r0, r1 = r[k], r[k + 1]
-            for j in range(substeps):
-                ra = r0 + (r1 - r0) * (j / substeps)
-                rm = r0 + (r1 - r0) * ((j + 0.5) / substeps)
-                rb = r0 + (r1 - r0) * ((j + 1) / substeps)
-                if j:
-                    dX1, dz1, _, _ = deriv(X, z, ra)
-                hh = 0.5 * h
-                dX2, dz2, _, _ = deriv([X[i] + hh * dX1[i] for i in range(4)],
-                                       [z[i] + hh * dz1[i] for i in rng], rm)
-                dX3, dz3, _, _ = deriv([X[i] + hh * dX2[i] for i in range(4)],
-                                       [z[i] + hh * dz2[i] for i in rng], rm)
-                dX4, dz4, _, _ = deriv([X[i] + h * dX3[i] for i in range(4)],
-                                       [z[i] + h * dz3[i] for i in rng], rb)
-                h6 = h / 6.0
-                X = [X[i] + h6 * (dX1[i] + 2.0 * dX2[i] + 2.0 * dX3[i] + dX4[i])
-                     for i in range(4)]
-                z = [z[i] + h6 * (dz1[i] + 2.0 * dz2[i] + 2.0 * dz3[i] + dz4[i]) for i in rng]
-            if not all(abs(v) < DIVERGED for v in X):
-                diverged = float(t[k + 1])
-                break
+        with np.errstate(over="ignore", invalid="ignore"):
+            for k in range(nt):
+                dS1, u1, v1 = deriv(S, r[k])
+                Xout[k] = S[:4]
+                U[k], Ud[k] = v1, u1
+                if k + 1 == nt:
+                    break
+                r0, r1 = r[k], r[k + 1]
+                for j in range(substeps):
+                    ra = r0 + (r1 - r0) * (j / substeps)
+                    rm = r0 + (r1 - r0) * ((j + 0.5) / substeps)
+                    rb = r0 + (r1 - r0) * ((j + 1) / substeps)
+                    if j:
+                        dS1 = f(S, ra)
+                    S = rk4_step(f, S, h, (ra, rm, rb), k1=dS1)
+                if not all(abs(v) < DIVERGED for v in S[:4].tolist()):
+                    diverged = float(t[k + 1])
+                    break
     except (OverflowError, ValueError, ZeroDivisionError):
         diverged = float(t[min(k + 1, nt - 1)])
     settings = {
@@ -463,4 +653,4 @@ def simulate(plant: Plant, controller: Controller, t, x0, reference=0.0, *,
     valid = np.isfinite(U)
     sat = float(np.mean(U[valid] != Ud[valid])) if lim is not None and valid.any() else 0.0
     return LoopResult(t=t, X=Xout, u=U, u_demand=Ud, r=r, saturated=sat, diverged_at=diverged,
-                      settings=settings)
+                      settings=settings, state_names=tuple(plant.state_names))

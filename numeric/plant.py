@@ -103,6 +103,7 @@ class Parameter:
         return self.interval is not None and bool(self.interval[0] < self.interval[1])
 
     def to_json(self) -> dict:
+        """``{"nominal", "interval", "uncertain"}`` as floats (JSON-ready)."""
         return {"nominal": float(self.nominal),
                 "interval": None if self.interval is None else [float(v) for v in self.interval],
                 "uncertain": self.uncertain}
@@ -118,6 +119,7 @@ class DesignOptions:
     delta: float = 0.0
 
     def to_json(self) -> dict:
+        """``{"q", "r", "lam_rule", "delta"}`` (JSON-ready)."""
         return {"q": None if self.q is None else list(self.q), "r": self.r,
                 "lam_rule": self.lam_rule, "delta": self.delta}
 
@@ -131,6 +133,7 @@ class ControllerSpec:
     Kd: float = 0.0
 
     def to_json(self) -> dict:
+        """``{"Kp", "Ki", "Kd"}`` (JSON-ready)."""
         return {"Kp": self.Kp, "Ki": self.Ki, "Kd": self.Kd}
 
 
@@ -146,6 +149,7 @@ class AnalysisOptions:
     horizon: float | None = None
 
     def to_json(self) -> dict:
+        """``{"bounds", "samples", "seed", "horizon"}`` (JSON-ready)."""
         return {"bounds": list(self.bounds), "samples": self.samples, "seed": self.seed,
                 "horizon": self.horizon}
 
@@ -168,6 +172,15 @@ class PlantFile:
 
     # parameters -------------------------------------------------------------------------
     def nominal_values(self) -> dict[str, sympy.Rational]:
+        """``{name: exact nominal value}`` of every declared parameter, in declaration order.
+
+        Examples
+        --------
+        >>> pf = from_mapping({"plant": {"num": "K", "den": "s*(T*s + 1)"},
+        ...                    "parameters": {"K": 2, "T": 0.5}})
+        >>> pf.nominal_values()
+        {'K': 2, 'T': 1/2}
+        """
         return {k: p.nominal for k, p in self.parameters.items()}
 
     def box(self) -> dict[str, tuple[sympy.Rational, sympy.Rational]]:
@@ -199,7 +212,20 @@ class PlantFile:
 
     def plant_at(self, values: Mapping[str, Any]) -> tuple[list[float], list[float]]:
         """``(num, den)`` floats (not normalised, leading zeros stripped) at the nominal point
-        with ``values`` replacing some parameters."""
+        with ``values`` replacing some parameters.
+
+        Parameters
+        ----------
+        values : mapping of str to number
+            Parameter name -> value (the others at nominal).
+
+        Examples
+        --------
+        >>> pf = from_mapping({"plant": {"num": "K", "den": "s*(T*s + 1)"},
+        ...                    "parameters": {"K": 2, "T": 0.5}})
+        >>> pf.as_floats(), pf.plant_at({"T": 1.0})
+        (([4.0], [1.0, 2.0, 0.0]), ([2.0], [1.0, 1.0, 0.0]))
+        """
         pts = {k: np.asarray([float(v)]) for k, v in values.items()}
         nc, dc, _ = self.coefficients(pts)
         return (np.trim_zeros(nc[0][::-1], "f").tolist(), np.trim_zeros(dc[0][::-1], "f").tolist())
@@ -210,7 +236,30 @@ class PlantFile:
         """Numerator, denominator and PID-loop coefficients, **constant term first**, at the
         points ``{name: array}`` (missing names at nominal; arrays broadcast to ``N``):
         arrays ``[N, deg + 1]``.  ``gains``: ``(Kp, Ki, Kd)`` numbers or arrays.  Evaluated by
-        the code generated from the SymPy coefficients (:func:`_generated`)."""
+        the code generated from the SymPy coefficients (:func:`_generated`).
+
+        Parameters
+        ----------
+        points : mapping of str to array_like
+            Parameter name -> values (broadcast together; missing names at nominal).
+        gains : tuple of float or array_like, optional
+            ``(Kp, Ki, Kd)`` of the PID loop (3.19).
+
+        Returns
+        -------
+        num, den, loop : ndarray
+            ``[N, deg + 1]`` each, constant term first.
+
+        Examples
+        --------
+        The loop polynomial ``s den + num (Kd s^2 + Kp s + Ki)`` (3.19) at two values of ``T``:
+
+        >>> pf = from_mapping({"plant": {"num": "K", "den": "s*(T*s + 1)"},
+        ...                    "parameters": {"K": 2, "T": 0.5}})
+        >>> num, den, loop = pf.coefficients({"T": np.array([0.25, 1.0])}, gains=(1.0, 0.5, 0.1))
+        >>> den.tolist(), loop.tolist()
+        ([[0.0, 1.0, 0.25], [0.0, 1.0, 1.0]], [[1.0, 2.0, 1.2, 0.25], [1.0, 2.0, 1.2, 1.0]])
+        """
         f, nnum, nden, nloop = _generated(self.expressions)
         args = []
         size = 1
@@ -226,9 +275,8 @@ class PlantFile:
         size = max([size] + [x.size for x in g])
         out = f(*args, *g)
 
-        def stack(prefix, n):
-            return np.stack([np.broadcast_to(out[f"{prefix}{k}"], (size,)) for k in range(n)],
-                            axis=1).astype(float)
+        def stack(name, n):
+            return np.broadcast_to(out[name][..., 0, :], (size, n)).astype(float)
 
         return stack("num", nnum), stack("den", nden), stack("loop", nloop)
 
@@ -246,10 +294,21 @@ class PlantFile:
         }
 
     def digest(self) -> str:
+        """sha256 (hex) of :meth:`canonical`: the key of the analysis cache.
+
+        Examples
+        --------
+        >>> a = from_mapping({"plant": {"num": "1", "den": "s + a"}, "parameters": {"a": 0.1}})
+        >>> b = from_mapping({"plant": {"num": "1", "den": "s + a"}, "parameters": {"a": 0.2}})
+        >>> len(a.digest()), a.digest() == b.digest()
+        (64, False)
+        """
         text = json.dumps(self.canonical(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
     def to_json(self) -> dict:
+        """The file as JSON-ready values: name, source, expressions, order, parameters, the
+        nominal plant as floats, the options."""
         num, den = self.as_floats()
         return {
             "name": self.name, "source": self.source,
@@ -268,23 +327,24 @@ class PlantFile:
 @functools.lru_cache(maxsize=64)
 def _generated(pe: dp.PlantExpressions):
     """``(f, n_num, n_den, n_loop)``: the generated function of the plant's and the loop's
-    coefficients (constant first) in the parameters and the gains ``_Kp, _Ki, _Kd``."""
+    coefficients (constant first) in the parameters and the gains ``_Kp, _Ki, _Kd``: outputs
+    ``num``, ``den``, ``loop``, each one row (shape ``broadcast + (1, count)``)."""
     from derive import codegen
 
-    exprs = {}
     num = list(reversed(pe.num))
     den = list(reversed(pe.den))
     loop = dp.loop_coefficients(pe)
-    for k, c in enumerate(num):
-        exprs[f"num{k}"] = c
-    for k, c in enumerate(den):
-        exprs[f"den{k}"] = c
-    for k, c in enumerate(loop):
-        exprs[f"loop{k}"] = c
+    exprs = {"num": sympy.Matrix([num]), "den": sympy.Matrix([den]),
+             "loop": sympy.Matrix([loop])}
     doc = (f"Plant-file coefficients (constant term first) of num = {pe.num_text!r}, "
            f"den = {pe.den_text!r} and of the PID loop s*den + num*(_Kd s^2 + _Kp s + _Ki) "
            "(thesis (3.19)); derive/plantfile.py.")
-    f = codegen.generate("plantfile", exprs, [*pe.symbols, *dp.gain_symbols()], doc=doc)
+    gains = dp.gain_symbols()
+    arg_docs = {p.name: f"the plant-file parameter {p.name}" for p in pe.symbols}
+    arg_docs.update({g.name: f"the PID gain {what}" for g, what in
+                     zip(gains, ("K_p (proportional)", "K_i (integral)", "K_d (derivative)"),
+                         strict=True)})
+    f = codegen.generate("plantfile", exprs, [*pe.symbols, *gains], doc=doc, arg_docs=arg_docs)
     return f, len(num), len(den), len(loop)
 
 
@@ -422,7 +482,36 @@ def _analysis(value: Any, source: str, params: dict, used: frozenset) -> Analysi
 
 
 def from_mapping(data: Any, source: str = "<plant file>") -> PlantFile:
-    """Validate a parsed plant file (the TOML table) into a :class:`PlantFile`."""
+    """Validate a parsed plant file (the TOML table) into a :class:`PlantFile`.
+
+    Parameters
+    ----------
+    data : mapping
+        The parsed TOML table (module docstring).
+    source : str, optional
+        Names the file in messages.
+
+    Returns
+    -------
+    PlantFile
+
+    Raises
+    ------
+    InputError
+        One line naming the source, the key and the problem (module docstring).
+
+    Examples
+    --------
+    >>> pf = from_mapping({"plant": {"num": "K", "den": "s*(T*s + 1)"},
+    ...                    "parameters": {"K": 2, "T": {"nominal": 0.5, "interval": [0.25, 1]}}})
+    >>> pf.order, pf.box()
+    (2, {'T': (1/4, 1)})
+    >>> from_mapping({"plant": {"num": "1", "den": "s + a"},
+    ...               "parameters": {"a": {"nominal": 1, "interval": [2, 3]}}}, "p.toml")
+    Traceback (most recent call last):
+    ...
+    derive.errors.InputError: p.toml: parameters.a: the nominal value 1 lies outside its ...
+    """
     top = _table(data, source, "", _TOP)
     name = top.get("name", Path(source).stem)
     if not isinstance(name, str) or not name.strip() or len(name) > 200:
@@ -477,7 +566,22 @@ def from_mapping(data: Any, source: str = "<plant file>") -> PlantFile:
 
 def read_bytes(path: str | Path) -> bytes:
     """The bytes of the plant file (a regular file, symlinks followed, at most
-    :data:`MAX_FILE_BYTES`); one :class:`InputError` line otherwise."""
+    :data:`MAX_FILE_BYTES`); one :class:`InputError` line otherwise.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The plant file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     file = Path(d) / "p.toml"
+    ...     _ = file.write_text("[plant]")
+    ...     read_bytes(file)
+    b'[plant]'
+    """
     source = str(path)
     try:
         st = os.stat(path)
@@ -499,7 +603,27 @@ def read_bytes(path: str | Path) -> bytes:
 
 
 def load(path: str | Path) -> PlantFile:
-    """Read and validate the plant file at ``path`` (:func:`from_mapping`)."""
+    """Read and validate the plant file at ``path`` (:func:`from_mapping`).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The plant file (TOML, module docstring).
+
+    Returns
+    -------
+    PlantFile
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     file = Path(d) / "motor.toml"
+    ...     _ = file.write_text('[plant]\\nnum = "K"\\nden = "s + a"\\n'
+    ...                         '[parameters]\\nK = 2\\na = 1\\n')
+    ...     load(file).as_floats()
+    ([2.0], [1.0, 1.0])
+    """
     source = str(path)
     data = read_bytes(path)
     try:

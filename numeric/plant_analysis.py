@@ -98,6 +98,13 @@ class CrossCheck:
     note: str = ""
 
     def to_json(self) -> dict:
+        """The fields as a JSON-ready dict (``agree`` a ``bool``).
+
+        Examples
+        --------
+        >>> CrossCheck("poles", [-1.0], [-1.0], "1e-9", True).to_json()["agree"]
+        True
+        """
         return {"id": self.id, "symbolic": self.symbolic, "numeric": self.numeric,
                 "tolerance": self.tolerance, "agree": bool(self.agree), "note": self.note}
 
@@ -124,6 +131,8 @@ class PlantAnalysis:
         return all(c["agree"] for c in self.cross_checks)
 
     def to_json(self) -> dict:
+        """The analysis as one JSON-ready dict (with :data:`FORMAT` and
+        ``cross_checks_agree``); :meth:`from_json` reads it back."""
         return {
             "format": FORMAT,
             "plant": self.plant, "design": self.design, "loop_polynomial": self.loop_polynomial,
@@ -136,6 +145,13 @@ class PlantAnalysis:
 
     @classmethod
     def from_json(cls, d: dict) -> PlantAnalysis:
+        """The analysis from the dict of :meth:`to_json` (extra keys ignored).
+
+        Parameters
+        ----------
+        d : dict
+            What :meth:`to_json` gave (e.g. read back from the cache).
+        """
         keys = ("plant", "design", "loop_polynomial", "bounds", "kharitonov", "sbl",
                 "adaptive_law", "specs", "cross_checks", "warnings", "timings")
         return cls(**{k: d[k] for k in keys})
@@ -218,6 +234,32 @@ def _rings_json(polygons, clipped) -> list[dict]:
 
 
 def design_gains(pf: PlantFile) -> tuple[tuple | None, dict]:
+    """The PID gains of the analysis and the ``design`` section: the file's fixed
+    ``[controller]``, else the QRAWCP design (:func:`numeric.qrawcp.design`) of the nominal
+    plant with the file's ``[design]`` options.
+
+    Parameters
+    ----------
+    pf : PlantFile
+        The plant file.
+
+    Returns
+    -------
+    gains : tuple of float or None
+        ``(Kp, Ki, Kd)``; ``None`` when the design does not exist (``section["error"]`` says
+        why).
+    section : dict
+        The ``design`` section (JSON-ready).
+
+    Examples
+    --------
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s*(s + a)"}, "parameters": {"a": 1},
+    ...                    "controller": {"Kp": 2, "Ki": 1}})
+    >>> gains, section = design_gains(pf)
+    >>> gains, section["rule"]
+    ((2.0, 1.0, 0.0), 'fixed')
+    """
     num, den = pf.as_floats()
     if pf.controller is not None:
         c = pf.controller
@@ -797,11 +839,16 @@ def _adaptive(pf: PlantFile, checks: list) -> dict:
     is_ = [sig("i", k) for k in range(q + 2)]
     args = [*ys, *is_, *pe.symbols]
     v_terms = sympy.Add.make_args(sympy.expand(lw.denominator))
+    arg_docs = {**{y.name: f"d^{k}y/dt^{k}, the plant output's derivative of order {k}"
+                   for k, y in enumerate(ys)},
+                **{i.name: f"d^{k}i/dt^{k}, the plant input's derivative of order {k}"
+                   for k, i in enumerate(is_)},
+                **{p.name: f"the plant-file parameter {p.name}" for p in pe.symbols}}
     f = codegen.generate("plant_adaptive_law", {
         "v": lw.denominator, "b0i1": lw.b0 * sig("i", 1),
         "v_scale": sympy.Add(*(sympy.Abs(term) for term in v_terms))}, args,
         doc="Adaptive law (4.14) of a plant file, its trajectory form b0 di/dt and the sum of "
-            "the absolute values of its terms (derive/adaptive.py).")
+            "the absolute values of its terms (derive/adaptive.py).", arg_docs=arg_docs)
     # plant states and input derivatives; y^(k) from the realisation
     import scipy.signal
 
@@ -849,7 +896,35 @@ def response_grid(pf: PlantFile, T_r) -> tuple[np.ndarray, str]:
     one; the step resolves the fastest such mode (``dt <= 1/(40 |p|)``), with at most
     :data:`MAX_SIM_SAMPLES` samples (a coarser step then: ``grid`` says so).  A mode almost
     cancelled by a zero (e.g. the PID zero near a slow closed-loop pole) does not stretch the
-    horizon."""
+    horizon.
+
+    Parameters
+    ----------
+    pf : PlantFile
+        The plant file (its ``[analysis] horizon``, if set).
+    T_r : control.TransferFunction
+        The closed loop from the reference to the output.
+
+    Returns
+    -------
+    t : ndarray
+        The uniform grid from 0.
+    grid : str
+        How it was chosen (one line).
+
+    Examples
+    --------
+    One mode at ``p = -4``: the amplitude-1 mode decays below :data:`MODE_EPS` at
+    ``ln(1/MODE_EPS)/4``, and the step is at most ``1/(40 * 4)``.
+
+    >>> import control
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s + a"}, "parameters": {"a": 1}})
+    >>> t, grid = response_grid(pf, control.tf([4.0], [1.0, 4.0]))
+    >>> horizon = 1.2 * math.log(1 / MODE_EPS) / 4
+    >>> bool(t[-1] >= horizon * (1 - 1e-9)), bool(t[1] - t[0] <= 1 / 160)
+    (True, True)
+    """
     N = np.asarray(T_r.num[0][0], dtype=float)
     D = np.polymul(np.asarray(T_r.den[0][0], dtype=float), [1.0, 0.0])
     with _quiet():
@@ -1004,7 +1079,26 @@ def _skipped(reason: str) -> dict:
 
 
 def analyse(pf: PlantFile) -> PlantAnalysis:
-    """The full analysis of the plant file ``pf`` (see the module docstring)."""
+    """The full analysis of the plant file ``pf`` (see the module docstring).
+
+    Parameters
+    ----------
+    pf : PlantFile
+        The plant file.
+
+    Returns
+    -------
+    PlantAnalysis
+
+    Examples
+    --------
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s*(s + a)"}, "parameters": {"a": 1},
+    ...                    "controller": {"Kp": 2, "Ki": 1}})
+    >>> result = analyse(pf)
+    >>> result.cross_checks_agree, PlantAnalysis.from_json(result.to_json()) == result
+    (True, True)
+    """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
 

@@ -61,7 +61,19 @@ def _control_types() -> tuple:
 def is_plant(obj) -> bool:
     """True when ``obj`` is a single plant object :func:`as_num_den` takes without a ``den``
     (a control system, or an object with ``as_floats``/``to_tf`` or ``num``/``den``), as
-    opposed to a coefficient list."""
+    opposed to a coefficient list.
+
+    Parameters
+    ----------
+    obj : object
+        Any value.
+
+    Examples
+    --------
+    >>> import control
+    >>> is_plant([1, 2]), is_plant(control.tf(1, [1, 1]))
+    (False, True)
+    """
     types = _control_types()
     if types and isinstance(obj, types):
         return True
@@ -151,7 +163,34 @@ def as_num_den(plant, den=None, *, monic: bool = False, static: bool = False,
     accepted).  ``den`` given: ``plant`` is the numerator.  ``monic``: divide both by the leading
     denominator coefficient.  ``static``: accept a constant denominator (a static gain, order 0:
     the simulator and the loop measures take one).  ``what`` names the input in error
-    messages."""
+    messages.
+
+    Parameters
+    ----------
+    plant : object
+        The plant in any accepted form (module docstring), or the numerator when ``den`` is given.
+    den : object, optional
+        The denominator.
+    monic : bool, optional
+        Divide both by the leading denominator coefficient.
+    static : bool, optional
+        Accept a constant denominator.
+    what : str, optional
+        The name of the input in error messages.
+
+    Returns
+    -------
+    num, den : ndarray
+
+    Examples
+    --------
+    >>> import control
+    >>> num, den = as_num_den(control.tf([2], [2, 4, 2]), monic=True)
+    >>> num.tolist(), den.tolist()
+    ([1.0], [1.0, 2.0, 1.0])
+    >>> [a.tolist() for a in as_num_den("1", "(s+1)^2")]
+    [[1.0], [1.0, 2.0, 1.0]]
+    """
     if den is None:
         num_raw, den_raw = _pair(plant, what, static=static)
     else:

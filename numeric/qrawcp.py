@@ -197,7 +197,30 @@ class QrawcpResult:
 
 def parse_rule(rule: str, *, allow_auto: bool = False) -> tuple[str, float | None]:
     """``"kd" | "value:X" | "coefficient" | "s3" | "dominant:M"`` -> (kind, number or None);
-    with ``allow_auto`` also ``"auto"`` -> ``("auto", None)``."""
+    with ``allow_auto`` also ``"auto"`` -> ``("auto", None)``.
+
+    Parameters
+    ----------
+    rule : str
+        The rule text (case and spaces around the parts ignored).
+    allow_auto : bool, optional
+        Accept ``"auto"`` too (keyword only).
+
+    Returns
+    -------
+    kind : str
+    number : float or None
+        ``X`` of ``value:X``, ``M`` of ``dominant:M``, else ``None``.
+
+    Examples
+    --------
+    >>> parse_rule(" Value: -2 "), parse_rule("auto", allow_auto=True)
+    (('value', -2.0), ('auto', None))
+    >>> parse_rule("dominant")
+    Traceback (most recent call last):
+    ...
+    derive.errors.InputError: rule dominant needs a number: dominant:M
+    """
     names = ("auto, " if allow_auto else "") + "kd, value:X, coefficient, s3 or dominant:M"
     if not isinstance(rule, str) or not rule.strip():
         raise InputError(f"the lambda rule must be {names}")
@@ -233,12 +256,40 @@ class MatchingRecord:
     f: Callable[..., dict]
 
 
+def _matching_arg_docs(n: int, m: int) -> dict[str, str]:
+    """The descriptions of the generated gain function's arguments (its docstring)."""
+    docs = {f"a{k}": f"the plant's denominator coefficient of s^{k} (den = s^{n} + "
+            f"a{n - 1} s^{n - 1} + ... + a0, monic)" for k in range(n)}
+    docs.update({f"c{k}": f"the target polynomial's coefficient of s^{k} (3.16)-(3.18)"
+                 for k in range(n)})
+    docs.update({f"b{k}": f"the plant's numerator coefficient of s^{k}" for k in range(m + 1)})
+    docs.update({"L": "L where the rule gives it (rule value); unused otherwise",
+                 "K_d": "K_d where the rule gives it (rule kd); unused otherwise",
+                 "delta": "the shift of lambda = -L + delta (rule coefficient; 0: the generic "
+                          "(3.21))"})
+    return docs
+
+
 @functools.cache
 def matching_record(n: int, kind: str, pi: bool, m: int = 0) -> MatchingRecord:
     """The :class:`MatchingRecord` of this matching, from the generated code's manifest when it
     exists (no SymPy), else derived by :func:`derive.qrawcp.matching` (which raises
     :class:`InputError` for a rule that does not apply to this order or numerator degree: a
-    manifest exists only for a matching that was derived) and stored (cached in memory)."""
+    manifest exists only for a matching that was derived) and stored (cached in memory).
+
+    Parameters
+    ----------
+    n, kind, pi, m
+        The matching, as :func:`gain_function`.
+
+    Examples
+    --------
+    The ``s3`` rule for a third-order plant matches every coefficient, anchored at s^3:
+
+    >>> record = matching_record(3, "s3", False)
+    >>> record.matched, record.anchor, record.residual
+    ((0, 1, 2, 3), 3, ())
+    """
     tag = "" if m == 0 else f"_m{m}"
     name = f"qrawcp_n{n}{tag}_{kind}{'_pi' if pi else ''}"
 
@@ -251,10 +302,10 @@ def matching_record(n: int, kind: str, pi: bool, m: int = 0) -> MatchingRecord:
         )
         meta = {"matched": list(mt.matched), "anchor": mt.anchor,
                 "residual": sorted(mt.residual), "latex": mt.latex()}
-        return dict(mt.formulas), list(mt.inputs), doc, meta
+        return dict(mt.formulas), list(mt.inputs), doc, meta, _matching_arg_docs(n, m)
 
     key = {"function": "numeric.qrawcp.matching_record", "n": n, "kind": kind, "pi": bool(pi),
-           "m": m}
+           "m": m, "arg_docs": 1}
     f, meta = codegen.generate_cached(name, key, build)
     return MatchingRecord(tuple(meta["matched"]), meta["anchor"], tuple(meta["residual"]),
                           dict(meta["latex"]), f)
@@ -264,7 +315,34 @@ def matching_record(n: int, kind: str, pi: bool, m: int = 0) -> MatchingRecord:
 def gain_function(n: int, kind: str, pi: bool, m: int = 0):
     """The generated vectorised function ``f(a0..a_{n-1}, c0..c_{n-1}, b0..b_m, L, Kd, delta)``
     -> {"L", "lam", "Kp", "Ki", "Kd"} for this matching (cached in memory); ``m`` is the
-    numerator degree (0: all-pole, ``b0`` alone)."""
+    numerator degree (0: all-pole, ``b0`` alone).
+
+    Parameters
+    ----------
+    n : int
+        The plant order.
+    kind : str
+        The rule kind (:func:`parse_rule`: ``kd``, ``value``, ``coefficient``, ``s3``,
+        ``dominant``).
+    pi : bool
+        QRAWCP-PI (no derivative gain).
+    m : int, optional
+        The numerator degree (0: all-pole).
+
+    Examples
+    --------
+    The ``s3`` rule for ``1/(s^3 + 9 s^2 + 8 s)`` with the LQR loop ``(s + 2)^3``: the PID loop
+    (3.19) with the gains is the target ``(s - lam) (s + 2)^3``.
+
+    >>> f = gain_function(3, "s3", False)
+    >>> a, c = [0.0, 8.0, 9.0], [8.0, 12.0, 6.0]         # a0..a2, c0..c2 (low power first)
+    >>> out = f(*a, *c, 1.0, 0.0, 0.0, 0.0)              # b0 = 1; L, Kd, delta unused here
+    >>> gains = [float(out[k]) for k in ("Kd", "Kp", "Ki")]
+    >>> loop = np.polyadd(np.polymul([1.0, 9.0, 8.0, 0.0], [1.0, 0.0]), gains)
+    >>> target = np.polymul([1.0, -float(out["lam"])], [1.0, 6.0, 12.0, 8.0])
+    >>> float(out["lam"]), bool(np.allclose(loop, target))
+    (-3.0, True)
+    """
     return matching_record(n, kind, pi, m).f
 
 
@@ -314,7 +392,20 @@ def residual_scale(lqr_poles, n: int) -> np.ndarray:
     """Weights ``omega0^{-(n+1-j)}`` (index j = power of s, low first) that make the loop
     coefficients dimensionless: ``omega0`` is the geometric mean of the LQR pole magnitudes
     (``c0^{1/n}``), the frequency scale of the target.  The residual norm of a design is the
-    2-norm of its residual times these weights (the s^{n+1} coefficient has weight 1)."""
+    2-norm of its residual times these weights (the s^{n+1} coefficient has weight 1).
+
+    Parameters
+    ----------
+    lqr_poles : array_like
+        The LQR closed-loop poles (``n`` of them).
+    n : int
+        The plant order.
+
+    Examples
+    --------
+    >>> residual_scale([-1.0, -4.0], 2).tolist()             # omega0 = sqrt(1 * 4) = 2
+    [0.125, 0.25, 0.5, 1.0]
+    """
     p = np.abs(np.asarray(lqr_poles, dtype=complex).ravel())
     w0 = float(np.exp(np.mean(np.log(p))))
     return w0 ** (-(n + 1.0 - np.arange(n + 2)))
@@ -323,7 +414,19 @@ def residual_scale(lqr_poles, n: int) -> np.ndarray:
 def search_grid(lqr_poles) -> np.ndarray:
     """The magnitudes L (ascending; ``lam = -L``) the auto rule searches: log-spaced over
     ``[1e-3 min|p|, 1e3 max|p|]`` (:data:`SEARCH_SPAN`), :data:`SEARCH_PER_DECADE` per decade,
-    at most :data:`SEARCH_MAX_POINTS`."""
+    at most :data:`SEARCH_MAX_POINTS`.
+
+    Parameters
+    ----------
+    lqr_poles : array_like
+        The LQR closed-loop poles.
+
+    Examples
+    --------
+    >>> grid = search_grid([-1.0, -10.0])
+    >>> float(grid[0]), float(grid[-1]), bool(np.all(np.diff(grid) > 0))
+    (0.001, 10000.0, True)
+    """
     p = np.abs(np.asarray(lqr_poles, dtype=complex).ravel())
     lo, hi = SEARCH_SPAN[0] * float(np.min(p)), SEARCH_SPAN[1] * float(np.max(p))
     count = math.ceil(SEARCH_PER_DECADE * math.log10(hi / lo)) + 1
@@ -381,6 +484,47 @@ def design(
     (L from the s^3 coefficient), ``dominant:M`` (lam = M x the largest real part among the LQR
     poles).  A ``kd`` with no rule named means rule ``kd``.  ``pi``: QRAWCP-PI.
     ``rule=`` is accepted as an alias of ``lam_rule`` and ``num=`` of ``plant_or_num``.
+
+    Parameters
+    ----------
+    plant_or_num : plant or array_like
+        The plant (any form :func:`numeric.plant_input.as_num_den` takes), or its numerator
+        when ``den`` is given.
+    den : array_like, optional
+        The denominator, highest power first.
+    q : array_like, optional
+        The diagonal of Q (default ones).
+    r : float, optional
+        The scalar R.
+    lam_rule : str, optional
+        The added-pole rule (:func:`parse_rule`; default ``auto``).
+    kd : float, optional
+        The derivative gain of rule ``kd``.
+    delta : float, optional
+        The shift of rule ``coefficient``.
+    pi : bool, optional
+        QRAWCP-PI.
+    rule : str, optional
+        Alias of ``lam_rule`` (keyword only).
+    num : array_like, optional
+        Alias of ``plant_or_num`` (keyword only).
+
+    Returns
+    -------
+    QrawcpResult
+
+    Examples
+    --------
+    The default rule for ``1/(s^3 + 3 s^2 + 2 s)``: the achieved loop polynomial (3.19) has
+    the reported closed-loop poles, all in the left half-plane.
+
+    >>> res = design([1.0], [1.0, 3.0, 2.0, 0.0])
+    >>> res.rule, res.stable
+    ('auto: s3 mirrored', True)
+    >>> loop = np.polyadd(np.polymul([1.0, 3.0, 2.0, 0.0], [1.0, 0.0]), [res.Kd, res.Kp, res.Ki])
+    >>> poles = [complex(*p) for p in res.closed_loop_poles]
+    >>> bool(np.allclose(np.sort_complex(np.roots(loop)), np.sort_complex(poles)))
+    True
     """
     if num is not None:
         if plant_or_num is not None:
@@ -686,6 +830,33 @@ def solve_simo(a1, a2, b1, b2, lam, q=None, r=1.0, kd2=None) -> SimoResult:
     fixed and the remaining 5 x 5 system is solved; otherwise the minimum-norm solution
     (``numpy.linalg.lstsq``) is returned together with the null space (any multiple of it can be
     added without changing the closed loop).
+
+    Parameters
+    ----------
+    a1, a2 : tuple of float
+        ``(a_k0, a_k1)`` of each subsystem's denominator.
+    b1, b2 : float
+        The subsystems' gains.
+    lam : float
+        The added pole.
+    q : array_like, optional
+        The diagonal of Q on the four states (default ones).
+    r : float, optional
+        The scalar R.
+    kd2 : float, optional
+        Fix the free gain ``kd2`` (else the minimum-norm solution).
+
+    Returns
+    -------
+    SimoResult
+
+    Examples
+    --------
+    The achieved polynomial equals the target, whatever multiple of the null space is added:
+
+    >>> res = solve_simo((2.0, 3.0), (1.0, 2.0), 1.0, 2.0, -5.0)
+    >>> bool(np.allclose(res.achieved_poly, res.target_poly)), len(res.gains)
+    (True, 6)
     """
     import scipy.linalg
 

@@ -2,9 +2,10 @@
 (thesis Section 3.6.3, (3.145)-(3.146), Appendix B), and a batched closed-loop simulator.
 
 Every model number is produced by code generated from the SymPy model
-(:func:`derive.codegen.generate`): the linear model (3.146), the transfer-function coefficients
-(3.145), the nonlinear right-hand side (B.1)-(B.3) (Euler-Lagrange, upright ``alpha = 0``,
-the sign convention of (3.146)) and the energy.
+(:func:`derive.codegen.generate`; the generated functions are :mod:`numeric.models.rips`): the
+linear model (3.146), the transfer-function coefficients (3.145), the nonlinear right-hand side
+(B.1)-(B.3) (Euler-Lagrange, upright ``alpha = 0``, the sign convention of (3.146)) and the
+energy.
 
 - :func:`table_b_1`: Table B.1 (``J_r = M_r L_r^2/12``, ``J_p = M_p L_p^2/12``, ``g = 9.81``,
   ``D_r = D_p = 0``), names ``Rm, kt, km, Mr, Lr, Mp, Lp, Jr, Jp, Dr, Dp, g``.
@@ -33,6 +34,8 @@ import numpy as np
 
 from derive.errors import InputError
 from derive.models import rips as drips
+from numeric.discretise import discretise, rk4_step
+from numeric.models import rips as mrips
 
 __all__ = [
     "PARAM_NAMES",
@@ -51,7 +54,7 @@ __all__ = [
     "simulate",
 ]
 
-PARAM_NAMES = ("Rm", "kt", "km", "Mr", "Lr", "Mp", "Lp", "Jr", "Jp", "Dr", "Dp", "g")
+PARAM_NAMES = mrips.PARAM_NAMES
 _POSITIVE = ("Rm", "kt", "km", "Mr", "Lr", "Mp", "Lp", "Jr", "Jp", "g")
 _WHAT = {"Rm": "resistance", "Mr": "mass", "Mp": "mass", "Lr": "length", "Lp": "length",
          "Jr": "inertia", "Jp": "inertia", "kt": "motor constant", "km": "motor constant",
@@ -59,13 +62,47 @@ _WHAT = {"Rm": "resistance", "Mr": "mass", "Mp": "mass", "Lr": "length", "Lp": "
 
 
 def table_b_1() -> dict[str, float]:
-    """Table B.1 defaults (floats; exact values in :func:`derive.models.rips.table_b_1`)."""
+    """Table B.1 defaults (floats; exact values in :func:`derive.models.rips.table_b_1`).
+
+    Returns
+    -------
+    dict
+        ``{name: value}`` for the names of :data:`PARAM_NAMES`.
+
+    Examples
+    --------
+    The inertias are the rods' ``M L^2/12``:
+
+    >>> p = table_b_1()
+    >>> abs(p["Jp"] - p["Mp"] * p["Lp"] ** 2 / 12) < 1e-18
+    True
+    """
     return {k: float(v) for k, v in drips.table_b_1().items()}
 
 
 def resolve(params: dict | None = None) -> dict[str, float]:
     """Table B.1 with ``params`` overriding; ``Jr = Mr Lr^2/12``, ``Jp = Mp Lp^2/12`` follow the
-    (overridden) masses and lengths unless ``Jr``/``Jp`` are given themselves."""
+    (overridden) masses and lengths unless ``Jr``/``Jp`` are given themselves.
+
+    Parameters
+    ----------
+    params : dict or None, optional
+        ``{name: value}`` overrides (names of :data:`PARAM_NAMES`); bad names or values are an
+        :class:`~derive.errors.InputError`.
+
+    Returns
+    -------
+    dict
+        Every parameter of :data:`PARAM_NAMES`.
+
+    Examples
+    --------
+    A heavier pendulum: its inertia follows the mass, the arm's does not change:
+
+    >>> p = resolve({"Mp": 0.2})
+    >>> round(p["Jp"], 8), p["Jr"] == resolve()["Jr"]
+    (0.00027735, True)
+    """
     params = dict(params or {})
     unknown = sorted(set(params) - set(PARAM_NAMES))
     if unknown:
@@ -97,71 +134,6 @@ def _pvals(p: dict) -> list:
     return [np.asarray(p[n], dtype=float) for n in PARAM_NAMES]
 
 
-# --------------------------------------------------------------------------- generated code
-@functools.cache
-def _ss_fn(reading: str):
-    from derive import codegen
-
-    S = drips.symbols()
-    A, B, _, _ = drips.state_space(reading, damping=True)
-    exprs = {"A": A, "B": B}
-    return codegen.generate(f"rips_state_space_{reading}", exprs, list(S.PARAMS),
-                            doc=f"RIPS linear model (3.146), {reading} reading, with damping.")
-
-
-@functools.cache
-def _tf_fn(reading: str):
-    from derive import codegen
-
-    S = drips.symbols()
-    c = drips.tf_coefficients(reading, damping=True)
-    return codegen.generate(f"rips_tf_{reading}", c, list(S.PARAMS),
-                            doc=f"RIPS transfer-function coefficients (3.145), {reading} "
-                                "reading, with damping (b_s, d4 not printed).")
-
-
-@functools.cache
-def _rhs_fn(tilt_inertia: bool):
-    from derive import codegen
-
-    S = drips.symbols()
-    f = drips.state_equations("V", True, *drips.MODEL, tilt_inertia)
-    return codegen.generate(
-        f"rips_nonlinear_rhs{'_tilt' if tilt_inertia else ''}",
-        {"thdd": f[2], "aldd": f[3]}, [S.th, S.al, S.thd, S.ald, S.Vm, *S.PARAMS],
-        doc="RIPS nonlinear accelerations (Euler-Lagrange, (B.1)-(B.3), upright alpha = 0).")
-
-
-@functools.cache
-def _rhs_fixed_fn(pvals: tuple, tilt_inertia: bool):
-    """The accelerations with the parameters folded in as numbers (a smaller generated
-    function for the simulator's inner loop; one generated module per parameter set)."""
-    import sympy
-
-    from derive import codegen
-
-    S = drips.symbols()
-    f = drips.state_equations("V", True, *drips.MODEL, tilt_inertia)
-    sub = {sym: sympy.Float(v, 17) for sym, v in zip(S.PARAMS, pvals, strict=True)}
-    exprs = {"thdd": f[2].xreplace(sub), "aldd": f[3].xreplace(sub)}
-    return codegen.generate(
-        f"rips_nonlinear_rhs_fixed{'_tilt' if tilt_inertia else ''}", exprs,
-        [S.al, S.thd, S.ald, S.Vm],
-        doc="RIPS nonlinear accelerations at fixed parameters " + ", ".join(
-            f"{n} = {v!r}" for n, v in zip(PARAM_NAMES, pvals, strict=True)))
-
-
-@functools.cache
-def _energy_fn(tilt_inertia: bool):
-    from derive import codegen
-
-    S = drips.symbols()
-    E = drips.energies(*drips.MODEL, tilt_inertia).E
-    return codegen.generate(f"rips_energy{'_tilt' if tilt_inertia else ''}", {"E": E},
-                            [S.th, S.al, S.thd, S.ald, *S.PARAMS],
-                            doc="RIPS total energy T + V (upright alpha = 0).")
-
-
 def _reading(reading: str) -> str:
     if reading not in drips.READINGS:
         raise InputError(f"reading must be 'corrected' or 'printed', got {reading!r}")
@@ -171,9 +143,30 @@ def _reading(reading: str) -> str:
 # ------------------------------------------------------------------------------ the models
 def linear_model(params: dict | None = None, reading: str = "corrected"):
     """(3.146) at ``params``: ``A`` (4x4), ``B`` (4x1), ``C`` (2x4: theta, alpha), ``D``
-    (2x1 zeros); states theta, alpha, theta', alpha'; input the motor voltage."""
+    (2x1 zeros); states theta, alpha, theta', alpha'; input the motor voltage.
+
+    Parameters
+    ----------
+    params : dict or None, optional
+        Overrides of Table B.1 (:func:`resolve`).
+    reading : {"corrected", "printed"}, optional
+        The reading of (3.146) (``ERRATA.md``).
+
+    Returns
+    -------
+    A : ndarray, shape (4, 4)
+    B : ndarray, shape (4, 1)
+    C : ndarray, shape (2, 4)
+    D : ndarray, shape (2, 1)
+
+    Examples
+    --------
+    >>> A, B, C, D = linear_model()
+    >>> A[:2].tolist(), C.tolist()
+    ([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]])
+    """
     p = resolve(params)
-    out = _ss_fn(_reading(reading))(*_pvals(p))
+    out = mrips.state_space_fn(_reading(reading))(*_pvals(p))
     A, B = np.array(out["A"], dtype=float), np.array(out["B"], dtype=float)
     C = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])
     return A, B, C, np.zeros((2, 1))
@@ -181,14 +174,40 @@ def linear_model(params: dict | None = None, reading: str = "corrected"):
 
 def tf_coefficients(params: dict | None = None, reading: str = "corrected") -> dict:
     """(3.145): ``b1, b_s, b2`` (theta numerator), ``a1, a2, a3`` (alpha numerator),
-    ``d1..d4`` (common monic denominator ``s^4 + d1 s^3 + d2 s^2 + d3 s + d4``)."""
+    ``d1..d4`` (common monic denominator ``s^4 + d1 s^3 + d2 s^2 + d3 s + d4``).
+
+    Parameters
+    ----------
+    params : dict or None, optional
+        Overrides of Table B.1 (:func:`resolve`).
+    reading : {"corrected", "printed"}, optional
+        The reading of (3.145).
+
+    Returns
+    -------
+    dict
+        ``{"b1", "b_s", "b2", "a1", "a2", "a3", "d1", "d2", "d3", "d4"}`` (floats).
+    """
     p = resolve(params)
-    out = _tf_fn(_reading(reading))(*_pvals(p))
+    out = mrips.tf_coefficients_fn(_reading(reading))(*_pvals(p))
     return {k: float(v) for k, v in out.items()}
 
 
 def transfer_functions(params: dict | None = None, reading: str = "corrected") -> dict:
-    """``{"theta": (num, den), "alpha": (num, den)}``, highest power first, common den."""
+    """``{"theta": (num, den), "alpha": (num, den)}``, highest power first, common den.
+
+    Parameters
+    ----------
+    params : dict or None, optional
+        Overrides of Table B.1 (:func:`resolve`).
+    reading : {"corrected", "printed"}, optional
+        The reading of (3.145).
+
+    Returns
+    -------
+    dict
+        ``{"theta": (num, den), "alpha": (num, den)}`` (lists of floats).
+    """
     c = tf_coefficients(params, reading)
     den = [1.0, c["d1"], c["d2"], c["d3"], c["d4"]]
     return {"theta": ([c["b1"], c["b_s"], c["b2"]], den),
@@ -196,6 +215,27 @@ def transfer_functions(params: dict | None = None, reading: str = "corrected") -
 
 
 def open_loop_poles(params: dict | None = None, reading: str = "corrected") -> np.ndarray:
+    """The eigenvalues of the linear model's ``A`` (3.146), sorted by real part.
+
+    Parameters
+    ----------
+    params : dict or None, optional
+        Overrides of Table B.1 (:func:`resolve`).
+    reading : {"corrected", "printed"}, optional
+        The reading of (3.146).
+
+    Returns
+    -------
+    ndarray, shape (4,)
+
+    Examples
+    --------
+    The upright pendulum has one unstable pole, the arm a pole at 0:
+
+    >>> import numpy as np
+    >>> (np.round(open_loop_poles().real, 3) + 0.0).tolist()
+    [-16.809, -0.907, 0.0, 15.627]
+    """
     A = linear_model(params, reading)[0]
     z = np.linalg.eigvals(A)
     return np.array(sorted(z, key=lambda v: (v.real, v.imag)))
@@ -203,14 +243,41 @@ def open_loop_poles(params: dict | None = None, reading: str = "corrected") -> n
 
 def nonlinear_rhs(X, V, params: dict | None = None, tilt_inertia: bool = False) -> np.ndarray:
     """``dX/dt`` of the nonlinear model for ``X[..., 4] = (theta, alpha, theta', alpha')`` and
-    voltage ``V`` (broadcast against ``X[..., 0]``); vectorised."""
+    voltage ``V`` (broadcast against ``X[..., 0]``); vectorised.
+
+    Parameters
+    ----------
+    X : array_like, shape (..., 4)
+        States ``(theta, alpha, theta', alpha')``.
+    V : float or array_like
+        The motor voltage.
+    params : dict or None, optional
+        Overrides of Table B.1 (:func:`resolve`).
+    tilt_inertia : bool, optional
+        Include the rod's own inertia about the vertical when tilted (neglected in (B.1);
+        :func:`derive.models.rips.state_equations`).
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+
+    Examples
+    --------
+    Near upright the linear model (3.146) is the Jacobian of this right-hand side:
+
+    >>> import numpy as np
+    >>> X = np.array([0.0, 1e-6, 0.0, 0.0])
+    >>> A = linear_model()[0]
+    >>> bool(np.allclose(nonlinear_rhs(X, 0.0), A @ X, rtol=1e-5, atol=0.0))
+    True
+    """
     p = resolve(params)
     return _rhs(np.asarray(X, dtype=float), np.asarray(V, dtype=float), _pvals(p), tilt_inertia)
 
 
 def _rhs(X, V, pv, tilt_inertia=False):
     th, al, thd, ald = (X[..., k] for k in range(4))
-    out = _rhs_fn(tilt_inertia)(th, al, thd, ald, V, *pv)
+    out = mrips.accelerations_fn(tilt_inertia)(th, al, thd, ald, V, *pv)
     shape = np.broadcast(th, V).shape
     return np.stack([np.broadcast_to(thd, shape), np.broadcast_to(ald, shape),
                      np.broadcast_to(out["thdd"], shape), np.broadcast_to(out["aldd"], shape)],
@@ -218,17 +285,50 @@ def _rhs(X, V, pv, tilt_inertia=False):
 
 
 def energy(X, params: dict | None = None, tilt_inertia: bool = False) -> np.ndarray:
-    """Total energy ``T + V`` for ``X[..., 4]`` (``V = M_p g (L_p/2) cos(alpha)``)."""
+    """Total energy ``T + V`` for ``X[..., 4]`` (``V = M_p g (L_p/2) cos(alpha)``).
+
+    Parameters
+    ----------
+    X : array_like, shape (..., 4)
+        States ``(theta, alpha, theta', alpha')``.
+    params : dict or None, optional
+        Overrides of Table B.1 (:func:`resolve`).
+    tilt_inertia : bool, optional
+        As :func:`nonlinear_rhs`.
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Examples
+    --------
+    At rest, upright and hanging: ``+-M_p g L_p/2``:
+
+    >>> import numpy as np
+    >>> np.round(energy([[0.0, 0.0, 0.0, 0.0], [0.0, np.pi, 0.0, 0.0]]), 8).tolist()
+    [0.01518588, -0.01518588]
+    """
     p = resolve(params)
     X = np.asarray(X, dtype=float)
-    out = _energy_fn(tilt_inertia)(*(X[..., k] for k in range(4)), *_pvals(p))
+    out = mrips.energy_fn(tilt_inertia)(*(X[..., k] for k in range(4)), *_pvals(p))
     return np.broadcast_to(np.asarray(out["E"], float), X.shape[:-1]).copy()
 
 
 # ----------------------------------------------------------------------------- controllers
 class Controller:
     """A continuous LTI controller ``z' = Ak z + Bk y``, ``V = Ck z + Dk y`` with
-    ``y = [r, theta_m, alpha_m]`` (arm reference, measured angles); ``label`` for figures."""
+    ``y = [r, theta_m, alpha_m]`` (arm reference, measured angles); ``label`` for figures.
+
+    Parameters
+    ----------
+    Ak : array_like, shape (n, n)
+    Bk : array_like, shape (n, 3)
+    Ck : array_like, shape (1, n)
+    Dk : array_like, shape (1, 3)
+        The controller's matrices (finite).
+    label : str, optional
+        Its name in figures.
+    """
 
     def __init__(self, Ak, Bk, Ck, Dk, label: str = ""):
         self.Ak = np.atleast_2d(np.asarray(Ak, float))
@@ -255,7 +355,28 @@ def pid_pair(gains, N: float = 100.0, label: str = "PID pair") -> Controller:
     """The SIMO loop (3.33): ``V = C1 (r - theta_m) + C2 (0 - alpha_m)``,
     ``C_k = kp_k + ki_k/s + kd_k s`` with the derivative on the measurement, filtered
     ``N s/(s + N)``.  ``gains = (kp1, ki1, kd1, kp2, ki2, kd2)``.  States: the two
-    integrals, the two filter states."""
+    integrals, the two filter states.
+
+    Parameters
+    ----------
+    gains : sequence of 6 floats
+        ``(kp1, ki1, kd1, kp2, ki2, kd2)``: the arm loop ``C1``, the pendulum loop ``C2``.
+    N : float, optional
+        The derivative filter (positive).
+    label : str, optional
+        The controller's name in figures.
+
+    Returns
+    -------
+    Controller
+
+    Examples
+    --------
+    Proportional gains only: ``V = kp1 (r - theta_m) - kp2 alpha_m``:
+
+    >>> pid_pair((2.0, 0.0, 0.0, 3.0, 0.0, 0.0)).Dk.tolist()
+    [[2.0, -2.0, -3.0]]
+    """
     kp1, ki1, kd1, kp2, ki2, kd2 = (float(g) for g in gains)
     N = _derivative_filter(N)
     Ak = np.diag([0.0, 0.0, -N, -N])
@@ -267,7 +388,27 @@ def pid_pair(gains, N: float = 100.0, label: str = "PID pair") -> Controller:
 
 def state_feedback(K, N: float = 100.0, label: str = "LQR") -> Controller:
     """``V = -K [theta_m - r, alpha_m, D theta_m, D alpha_m]`` with ``D = N s/(s + N)`` (the
-    velocities from a filtered derivative of the measured angles)."""
+    velocities from a filtered derivative of the measured angles).
+
+    Parameters
+    ----------
+    K : array_like, 4 entries
+        The state-feedback gain (e.g. LQR).
+    N : float, optional
+        The derivative filter (positive).
+    label : str, optional
+        The controller's name in figures.
+
+    Returns
+    -------
+    Controller
+
+    Examples
+    --------
+    >>> c = state_feedback([1.0, 2.0, 3.0, 4.0], N=10.0)
+    >>> c.Dk.tolist(), c.Ck.tolist()
+    ([[1.0, -31.0, -42.0]], [[30.0, 40.0]])
+    """
     k1, k2, k3, k4 = (float(v) for v in np.ravel(K))
     N = _derivative_filter(N)
     Ak = np.diag([-N, -N])
@@ -282,7 +423,23 @@ def observer(A, B, C, K, L, label: str = "LQG") -> Controller:
     measured angles ``y = [theta_m, alpha_m]``, ``xh' = A xh + B V + L (y - C xh)``, and the
     regulator about the set point, ``V = -K (xh - [r, 0, 0, 0])``; for ``r = 0`` it is
     ``U = -H(s) Y`` with ``H(s) = K (sI - A + BK + LC)^-1 L`` (3.128).  (The reference enters
-    the regulator, not the filter, so a set-point step does not disturb the estimate.)"""
+    the regulator, not the filter, so a set-point step does not disturb the estimate.)
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        The plant's linear model (4x4, 4x1, 2x4; :func:`linear_model`).
+    K : array_like, shape (1, 4)
+        The regulator gain.
+    L : array_like, shape (4, 2)
+        The Kalman filter gain.
+    label : str, optional
+        The controller's name in figures.
+
+    Returns
+    -------
+    Controller
+    """
     A, B, C = (np.asarray(M, float) for M in (A, B, C))
     K = np.atleast_2d(np.asarray(K, float))
     L = np.asarray(L, float).reshape(A.shape[0], C.shape[0])
@@ -296,13 +453,11 @@ def observer(A, B, C, K, L, label: str = "LQG") -> Controller:
 
 
 def _zoh(Ak, Bk, dt):
+    """Exact ZOH discretisation of the controller (:func:`numeric.discretise.discretise`) with
+    scipy's exponential, the one the recorded results were computed with."""
     import scipy.linalg
 
-    n, m = Bk.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = Ak, Bk
-    E = scipy.linalg.expm(M * dt)
-    return E[:n, :n], E[:n, n:]
+    return discretise(Ak, Bk, dt, expm=scipy.linalg.expm)
 
 
 def simulate(controllers, t, x0, reference=0.0, params: dict | None = None, *,
@@ -316,6 +471,44 @@ def simulate(controllers, t, x0, reference=0.0, params: dict | None = None, *,
     (theta, alpha), one seeded sequence (``numpy.random.default_rng(seed)``) shared by the
     batch.  ``reference``: scalar, array over ``t`` or callable of ``t`` (the arm set-point).
     Returns ``{"t", "x": [B, nt, 4], "u": [B, nt], "r": [nt], "labels"}``.
+
+    Parameters
+    ----------
+    controllers : iterable of Controller
+        The batch.
+    t : array_like
+        The uniform time grid.
+    x0 : array_like, 4 entries
+        The initial state ``(theta, alpha, theta', alpha')``.
+    reference : float, array_like or callable, optional
+        The arm set-point.
+    params : dict or None, optional
+        Overrides of Table B.1 (:func:`resolve`).
+    u_limit : float or None, optional
+        The voltage limit (``None``: none).
+    noise_std : (float, float), optional
+        The measurement noise's standard deviation on (theta, alpha).
+    seed : int, optional
+        The noise's seed.
+    tilt_inertia : bool, optional
+        As :func:`nonlinear_rhs`.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    An LQR design on the linear model catches the nonlinear pendulum from 0.05 rad, with the
+    voltage saturated at 5 V:
+
+    >>> import control, numpy as np
+    >>> A, B, _, _ = linear_model()
+    >>> K = control.lqr(A, B, np.diag([1.0, 1.0, 0.0, 0.0]), 1.0)[0]
+    >>> out = simulate([state_feedback(K)], np.linspace(0.0, 5.0, 501), [0.0, 0.05, 0.0, 0.0],
+    ...                u_limit=5.0)
+    >>> float(np.abs(out["u"]).max()), bool(np.abs(out["x"][0, -1]).max() < 1e-4)
+    (5.0, True)
     """
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
@@ -339,7 +532,7 @@ def simulate(controllers, t, x0, reference=0.0, params: dict | None = None, *,
         Ad[b, :n, :n], Bd[b, :n, :] = _zoh(c.Ak, c.Bk, dt)
         Ck[b, :n] = c.Ck[0]
         Dk[b] = c.Dk[0]
-    fixed = _rhs_fixed_fn(tuple(float(v) for v in pv), bool(tilt_inertia))
+    fixed = mrips.accelerations_fixed_fn(tuple(float(v) for v in pv), bool(tilt_inertia))
 
     def rhs(xx, uu):
         acc = fixed(xx[:, 1], xx[:, 2], xx[:, 3], uu)
@@ -366,11 +559,7 @@ def simulate(controllers, t, x0, reference=0.0, params: dict | None = None, *,
             if k == t.size - 1:
                 break
             z = np.einsum("bij,bj->bi", Ad, z) + np.einsum("bij,bj->bi", Bd, y)
-            k1 = rhs(x, u)
-            k2 = rhs(x + 0.5 * dt * k1, u)
-            k3 = rhs(x + 0.5 * dt * k2, u)
-            k4 = rhs(x + dt * k3, u)
-            x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            x = rk4_step(rhs, x, dt, (u, u, u))  # u held over the step
     return {"t": t, "x": X, "u": U, "r": r, "labels": [c.label for c in ctrls]}
 
 

@@ -95,7 +95,15 @@ _NO_FLOAT = (
 def plant_arrays(num, den=None) -> tuple[np.ndarray, np.ndarray]:
     """Validated ``(num, den)`` float arrays (highest power first, not normalised) of any plant
     description :func:`numeric.plant_input.as_num_den` takes (``den=None``: ``num`` is a plant
-    object or a ``(num, den)`` pair); a static gain (constant ``den``) is accepted."""
+    object or a ``(num, den)`` pair); a static gain (constant ``den``) is accepted.
+
+    Parameters
+    ----------
+    num : array_like, pair or plant object
+        The plant's numerator, a ``(num, den)`` pair, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    """
     return as_num_den(num, den, static=True)
 
 
@@ -109,7 +117,15 @@ def _need_gains(kp, ki, func: str) -> None:
 
 def validate_wmax(wmax, what: str = "wmax") -> float:
     """``wmax`` as a float: positive, finite and inside :data:`WMAX_LIMITS` (else the frequency
-    grid, or ``w^2`` on it, leaves the normal double-precision numbers)."""
+    grid, or ``w^2`` on it, leaves the normal double-precision numbers).
+
+    Parameters
+    ----------
+    wmax : float
+        The value.
+    what : str, optional
+        The name of the input in error messages.
+    """
     w = finite(wmax, what)
     if w <= 0:
         raise InputError(f"{what} must be positive, got {w:g}")
@@ -157,6 +173,30 @@ def boundary(num, den=None, kd: float = 0.0, w=None) -> tuple[np.ndarray, np.nda
 
     ``w`` defaults to :func:`frequency_grid` up to the closing frequency.  Where
     ``N(jw) = 0``, or where a value is not a finite double, the result is ``nan``.
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    kd : float, optional
+        The fixed ``K_d``.
+    w : array_like, optional
+        The frequencies (:func:`frequency_grid` when ``None``).
+
+    Returns
+    -------
+    Kp, Ki : ndarray
+
+    Examples
+    --------
+    The corrected (2.30)-(2.31) for ``1/(s + 1)^3``:
+
+    >>> import numpy as np
+    >>> kp, ki = boundary([1], [1, 3, 3, 1], w=np.array([0.5, 1.0]))
+    >>> kp.tolist(), ki.tolist()
+    ([-0.25, 2.0], [0.6875, 2.0])
     """
     n, d = plant_arrays(num, den)
     kd = finite(kd, "kd")
@@ -179,6 +219,20 @@ def closing_frequency(num, den=None, kd: float = 0.0) -> float | None:
     """The largest ``w > 0`` where the boundary returns to ``Ki = 0`` (None if it never does).
 
     Positive real roots in ``v = w^2`` of ``(Do Ne - De No)(-v) + Kd (Ne^2 + v No^2)(-v)``.
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    kd : float, optional
+        The fixed ``K_d``.
+
+    Examples
+    --------
+    >>> round(closing_frequency([1], [1, 3, 3, 1]), 6)   # sqrt(3)
+    1.732051
     """
     n, d = plant_arrays(num, den)
     kd = finite(kd, "kd")
@@ -201,7 +255,21 @@ def frequency_grid(num, den=None, kd: float = 0.0, wmax: float | None = None,
                    samples: int = DEFAULT_SAMPLES) -> np.ndarray:
     """``[0, wmax]``, linear plus logarithmic points (the curve moves fast at low w for slow
     plants); ``wmax`` defaults to the closing frequency (or ``w_show``, twice the largest plant
-    root or locus feature frequency), and is checked by :func:`validate_wmax`."""
+    root or locus feature frequency), and is checked by :func:`validate_wmax`.
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    kd : float, optional
+        The fixed ``K_d``.
+    wmax : float, optional
+        The grid's end (rad/s).
+    samples : int, optional
+        The number of points.
+    """
     n, d = plant_arrays(num, den)
     kd = finite(kd, "kd")
     wmax = _plant_loop(n, d, kd).default_wmax if wmax is None else validate_wmax(wmax)
@@ -217,7 +285,24 @@ def _w_grid(wmax: float, samples: int) -> np.ndarray:
 # --- closed-loop roots ---------------------------------------------------------------------
 def characteristic(num, den=None, kp=None, ki=None, kd: float = 0.0) -> np.ndarray:
     """Coefficients (highest first, last axis) of ``s D + (Kd s^2 + Kp s + Ki) N`` for arrays
-    ``kp``, ``ki`` (broadcast); shape ``kp.shape + (degree + 1,)``."""
+    ``kp``, ``ki`` (broadcast); shape ``kp.shape + (degree + 1,)``.
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    kp, ki : array_like
+        The gains (broadcast together).
+    kd : float, optional
+        The derivative gain.
+
+    Examples
+    --------
+    >>> characteristic([1], [1, 3, 3, 1], kp=1.0, ki=0.5).tolist()
+    [1.0, 3.0, 3.0, 2.0, 0.5]
+    """
     n, d = plant_arrays(num, den)
     _need_gains(kp, ki, "characteristic")
     rows = _plant_rows(n, d, finite(kd, "kd"))
@@ -276,7 +361,19 @@ def _roots(p) -> np.ndarray:
 
 def batch_roots(coeffs: np.ndarray) -> np.ndarray:
     """Roots of many polynomials of one degree at once (companion-matrix eigenvalues, as in
-    ``numpy.roots``); rows whose leading coefficient vanishes give ``nan`` roots."""
+    ``numpy.roots``); rows whose leading coefficient vanishes give ``nan`` roots.
+
+    Parameters
+    ----------
+    coeffs : ndarray
+        ``[..., degree + 1]`` coefficients, highest power first.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> batch_roots(np.array([[1.0, 3.0, 2.0], [1.0, -1.0, 0.0]])).real.tolist()
+    [[-2.0, -1.0], [0.0, 1.0]]
+    """
     c = np.asarray(coeffs, dtype=float)
     shape = c.shape[:-1]
     c = c.reshape(-1, c.shape[-1])
@@ -301,7 +398,25 @@ def batch_roots(coeffs: np.ndarray) -> np.ndarray:
 
 def rhp_count(num, den=None, kp=None, ki=None, kd: float = 0.0) -> np.ndarray:
     """Number of closed-loop roots with ``Re >= 0`` at each ``(kp, ki)`` (numpy eigenvalues, a
-    degenerate leading coefficient counts as one unstable root)."""
+    degenerate leading coefficient counts as one unstable root).
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    kp, ki : array_like
+        The gains (broadcast together).
+    kd : float, optional
+        The derivative gain.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rhp_count([1], [1, 3, 3, 1], kp=np.array([1.0, 1.0]), ki=np.array([0.5, 5.0])).tolist()
+    [0, 2]
+    """
     num, den = plant_arrays(num, den)
     _need_gains(kp, ki, "rhp_count")
     r = batch_roots(characteristic(num, den, kp, ki, kd))
@@ -310,7 +425,19 @@ def rhp_count(num, den=None, kp=None, ki=None, kd: float = 0.0) -> np.ndarray:
 
 
 def spectral_abscissa(num, den=None, kp=None, ki=None, kd: float = 0.0) -> np.ndarray:
-    """Largest real part of the closed-loop roots (``+inf`` for a degenerate polynomial)."""
+    """Largest real part of the closed-loop roots (``+inf`` for a degenerate polynomial).
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    kp, ki : array_like
+        The gains (broadcast together).
+    kd : float, optional
+        The derivative gain.
+    """
     num, den = plant_arrays(num, den)
     _need_gains(kp, ki, "spectral_abscissa")
     r = batch_roots(characteristic(num, den, kp, ki, kd))
@@ -412,7 +539,19 @@ def _exact_contains(loop_rows: list, kp, ki) -> np.ndarray:
 def closed_loop_point(num, den=None, kp: float | None = None, ki: float | None = None,
                       kd: float = 0.0) -> dict:
     """One PID at ``(kp, ki)``: ``{"stable": exact verdict, "rhp": roots with Re >= 0
-    (consistent with the verdict, :func:`_count_at`), "roots": numpy roots}``."""
+    (consistent with the verdict, :func:`_count_at`), "roots": numpy roots}``.
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    kp, ki : float
+        The gains.
+    kd : float, optional
+        The derivative gain.
+    """
     n, d = plant_arrays(num, den)
     _need_gains(kp, ki, "closed_loop_point")
     kp, ki = finite(kp, "kp"), finite(ki, "ki")
@@ -428,7 +567,26 @@ def closed_loop_point(num, den=None, kp: float | None = None, ki: float | None =
 def is_stabilising(num, den=None, kp: float | None = None, ki: float | None = None,
                    kd: float = 0.0) -> bool:
     """Whether ``Kp + Ki/s + Kd s`` stabilises ``num/den`` in unity feedback: the exact Routh
-    test of ``s D + (Kd s^2 + Kp s + Ki) N`` (rational arithmetic on the floats' values)."""
+    test of ``s D + (Kd s^2 + Kp s + Ki) N`` (rational arithmetic on the floats' values).
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    kp, ki : float
+        The gains.
+    kd : float, optional
+        The derivative gain.
+
+    Examples
+    --------
+    >>> is_stabilising([1], [1, 3, 3, 1], kp=1.0, ki=0.5)
+    True
+    >>> is_stabilising([1], [1, 3, 3, 1], kp=1.0, ki=5.0)
+    False
+    """
     n, d = plant_arrays(num, den)
     _need_gains(kp, ki, "is_stabilising")
     kp, ki = finite(kp, "kp"), finite(ki, "ki")
@@ -1547,10 +1705,18 @@ class SBLRegion(_Rings):
     _loop: _Loop | None = field(default=None, repr=False)
 
     def contains(self, kp, ki) -> np.ndarray:
-        """Whether ``(kp, ki)`` stabilises the loop: the exact Routh test at each point."""
+        """Whether ``(kp, ki)`` stabilises the loop: the exact Routh test at each point.
+
+        Parameters
+        ----------
+        kp, ki : array_like
+            The gains (broadcast together).
+        """
         return _exact_contains([self._loop.exact], kp, ki)
 
     def to_json(self) -> dict:
+        """The region as a JSON-ready dict (loci, polygons, intervals; ``None`` for non-finite
+        values)."""
         return {
             "num": list(self.num), "den": list(self.den), "kd": self.kd,
             "wmax": self.wmax, "w_close": self.w_close,
@@ -1564,7 +1730,19 @@ class SBLRegion(_Rings):
 
 
 def nan_to_none(a) -> list:
-    """A float list for JSON, ``None`` for the non-finite entries."""
+    """A float list for JSON, ``None`` for the non-finite entries.
+
+    Parameters
+    ----------
+    a : array_like
+        The values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> nan_to_none(np.array([1.0, np.nan]))
+    [1.0, None]
+    """
     return [None if not math.isfinite(x) else float(x) for x in np.asarray(a, dtype=float)]
 
 
@@ -1825,6 +2003,37 @@ def stable_region(num, den=None, kd: float = 0.0, wmax: float | None = None, *,
     corners and the locus up to ``w_show`` when it is unbounded); ``kp_range``/``ki_range``
     override it.  ``resolution``: grid points per axis of ``rhp``, and the drawing tolerance
     ``1/(4 resolution)`` of the box.
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, or one plant object (``den`` left out).
+    den : array_like, optional
+        The plant's denominator.
+    kd : float, optional
+        The fixed ``K_d``.
+    wmax : float, optional
+        The upper frequency of the sampled locus.
+    kp_range, ki_range : tuple of float, optional
+        The box of the plane.
+    resolution : int, optional
+        Grid points per axis.
+    samples : int, optional
+        Points of the sampled locus.
+
+    Returns
+    -------
+    SBLRegion
+
+    Examples
+    --------
+    ``1/(s + 1)^3`` with ``Kd = 0``: stabilising ``Kp`` lies in ``(-1, 8)``:
+
+    >>> region = stable_region([1], [1, 3, 3, 1])
+    >>> region.kp_intervals
+    [(-1.0, 8.0)]
+    >>> bool(region.contains(1.0, 0.5))
+    True
     """
     n, d = plant_arrays(num, den)
     kd = finite(kd, "kd")
@@ -1867,17 +2076,43 @@ class AffineLoop:
         self.label = str(label)
 
     def evaluate(self, kp, ki) -> np.ndarray:
-        """Coefficients of ``Delta`` at ``(kp, ki)`` (broadcast), last axis."""
+        """Coefficients of ``Delta`` at ``(kp, ki)`` (broadcast), last axis.
+
+        Parameters
+        ----------
+        kp, ki : array_like
+            The gains (broadcast together).
+        """
         kp, ki = np.broadcast_arrays(np.asarray(kp, dtype=float), np.asarray(ki, dtype=float))
         return self.rows[0] + kp[..., None] * self.rows[1] + ki[..., None] * self.rows[2]
 
     def is_stable(self, kp: float, ki: float) -> bool:
-        """The exact Routh test of ``Delta`` at ``(kp, ki)``."""
+        """The exact Routh test of ``Delta`` at ``(kp, ki)``.
+
+        Parameters
+        ----------
+        kp, ki : float
+            The gains.
+
+        Examples
+        --------
+        ``Delta = s^3 + 3 s^2 + (3 + Kp) s + Ki`` (the loop of ``1/(s + 1)^3`` without ``1``):
+
+        >>> loop = AffineLoop([1, 3, 3, 0], [1, 0], [1])
+        >>> loop.is_stable(1.0, 0.5), loop.is_stable(1.0, 20.0)
+        (True, False)
+        """
         return _hurwitz_exact(self.exact, finite(kp, "kp"), finite(ki, "ki"))
 
     def boundary(self, w) -> tuple[np.ndarray, np.ndarray]:
         """``Kp(w), Ki(w)`` with ``Delta(jw) = 0``: ``Kp = -Im(B I*)/Im(P I*)``,
-        ``Ki = -Im(B P*)/Im(I P*)`` (``nan`` where the 2x2 system is singular, e.g. ``w = 0``)."""
+        ``Ki = -Im(B P*)/Im(I P*)`` (``nan`` where the 2x2 system is singular, e.g. ``w = 0``).
+
+        Parameters
+        ----------
+        w : array_like
+            Frequencies (rad/s).
+        """
         w = np.asarray(w, dtype=float)
         with np.errstate(all="ignore"):
             b, p, i = (np.polyval(r, 1j * w) for r in self.rows)
@@ -1909,6 +2144,7 @@ class AffineLoop:
         return w if np.isfinite(self.boundary([w])[0][0]) else None
 
     def to_json(self) -> dict:
+        """The loop as a JSON-ready dict (its rows and label)."""
         return {"base": self.rows[0].tolist(), "kp_row": self.rows[1].tolist(),
                 "ki_row": self.rows[2].tolist(), "label": self.label}
 
@@ -1961,22 +2197,48 @@ class CommonSBLRegion(_Rings):
         return np.all(self.rhp == 0, axis=0)
 
     def contains(self, kp, ki) -> np.ndarray:
-        """Whether ``(kp, ki)`` stabilises every loop (exact Routh tests)."""
+        """Whether ``(kp, ki)`` stabilises every loop (exact Routh tests).
+
+        Parameters
+        ----------
+        kp, ki : array_like
+            The gains (broadcast together).
+        """
         return _exact_contains([lp.exact for lp in self._loops], kp, ki)
 
     def plant_polygons(self, k: int) -> tuple[list, list]:
-        """``(polygons, clipped)`` of loop ``k``'s own stable region in the box."""
+        """``(polygons, clipped)`` of loop ``k``'s own stable region in the box.
+
+        Parameters
+        ----------
+        k : int
+            The loop's index in ``plants``.
+        """
         if k not in self._own:
             pred = [st[:, k] for st in self._cells.stable]
             self._own[k] = _assemble(self._cells, pred, 0.25 / len(self.kp_axis))
         return self._own[k][:2]
 
     def plant_contains(self, k: int, kp, ki) -> np.ndarray:
-        """Whether ``(kp, ki)`` stabilises loop ``k`` (exact Routh test)."""
+        """Whether ``(kp, ki)`` stabilises loop ``k`` (exact Routh test).
+
+        Parameters
+        ----------
+        k : int
+            The loop's index in ``plants``.
+        kp, ki : array_like
+            The gains (broadcast together).
+        """
         return _exact_contains([self._loops[k].exact], kp, ki)
 
     def to_json(self, max_points: int | None = None) -> dict:
-        """JSON-ready dict; ``max_points`` decimates each boundary (:func:`decimate`)."""
+        """JSON-ready dict; ``max_points`` decimates each boundary (:func:`decimate`).
+
+        Parameters
+        ----------
+        max_points : int, optional
+            The most samples kept per boundary (all when ``None``).
+        """
         bounds = []
         for b in self.boundaries:
             w, kp, ki = (b["w"], b["kp"], b["ki"]) if max_points is None else decimate(
@@ -1997,7 +2259,15 @@ class CommonSBLRegion(_Rings):
 
 def decimate(w, kp, ki, max_points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """At most ``max_points`` samples of a sampled locus, evenly spaced in index, first and last
-    kept (for JSON output)."""
+    kept (for JSON output).
+
+    Parameters
+    ----------
+    w, kp, ki : ndarray
+        The sampled locus.
+    max_points : int
+        The most samples kept.
+    """
     w = np.asarray(w)
     if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 2:
         raise InputError(f"max_points must be an integer >= 2, got {max_points!r}")
@@ -2033,6 +2303,31 @@ def common_stable_region(plants, kd=0.0, wmax: float | None = None, *, kp_range=
     :func:`stable_region`.  The region is one vertical decomposition by all loops' boundaries,
     each cell labelled by the exact test of every loop; the default box is chosen as in
     :func:`stable_region` for the common region.
+
+    Parameters
+    ----------
+    plants : list
+        The loops: ``(num, den)`` pairs, plant objects or :class:`AffineLoop`.
+    kd : float or sequence of float, optional
+        The fixed ``K_d``, one for all or one per plant.
+    wmax : float, optional
+        The upper frequency of the sampled loci.
+    kp_range, ki_range : tuple of float, optional
+        The box of the plane (chosen from the region when ``None``).
+    resolution : int, optional
+        Grid points per axis.
+    samples : int, optional
+        Points of each sampled locus.
+
+    Returns
+    -------
+    CommonSBLRegion
+
+    Examples
+    --------
+    >>> region = common_stable_region([([1], [1, 3, 3, 1]), ([1.2], [1, 3, 3, 1])])
+    >>> bool(region.contains(1.0, 0.5)), bool(region.contains(1.0, 5.0))
+    (True, False)
     """
     if isinstance(plants, (str, bytes)) or is_plant(plants) or not hasattr(plants, "__len__"):
         raise InputError("plants must be a list of plants ((num, den) pairs, python-control "

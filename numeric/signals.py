@@ -15,6 +15,21 @@ def step(t, t0: float = 0.0, amplitude: float = 1.0) -> np.ndarray:
 
     On a sampled grid the simulator (:func:`numeric.simulate.simulate`) interpolates linearly
     between samples, so a step at an interior grid time becomes a ramp over one time step.
+
+    Parameters
+    ----------
+    t : array_like
+        The times.
+    t0 : float, optional
+        The switching time.
+    amplitude : float, optional
+        The step's height.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> step(np.array([0.0, 1.0, 2.0]), t0=1.0, amplitude=2.0).tolist()
+    [0.0, 2.0, 2.0]
     """
     t = np.asarray(t, dtype=float)
     return np.where(t >= t0, float(amplitude), 0.0)
@@ -30,6 +45,17 @@ def disturbance_3_103(t) -> np.ndarray:
     Note that ``sin 4πt`` appears twice in the printed formula; it is kept twice here (as
     printed), so the term is effectively ``0.3 sin 4πt``.  At ``t = 2`` and ``t = 4`` the value
     jumps between 0 and ``0.15 - 0.5 = -0.35``.
+
+    Parameters
+    ----------
+    t : array_like
+        The times (s).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> np.round(disturbance_3_103(np.array([1.0, 2.0, 3.0, 4.5])), 4).tolist()
+    [0.0, -0.35, -0.35, 0.0]
     """
     t = np.asarray(t, dtype=float)
     pi = np.pi

@@ -63,14 +63,16 @@ from __future__ import annotations
 import functools
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
 import scipy.signal
 
 from derive.errors import InputError
+from numeric.discretise import exact_step, hold_generator
 from numeric.plant_input import as_num_den, is_plant
+from numeric.response import Response
 from numeric.validate import finite, signal_array, uniform_grid
 
 __all__ = ["PID", "PIDBlock", "SimResult", "simulate", "plant_realisation", "pid_realisation",
@@ -94,6 +96,26 @@ class PID:
     (no derivative kick on reference steps; Section 3.4).  ``u_min``/``u_max`` saturate the
     controller output (e.g. +-50 V in Section 3.4).  ``anti_windup`` is ``"none"`` (default) or
     ``"clamp"`` (extension of the documented interface: conditional integration).
+
+    Parameters
+    ----------
+    Kp, Ki, Kd : float
+        The proportional, integral and derivative gains.
+    N : float or None, optional
+        The derivative filter (positive); ``None``: an ideal derivative.
+    derivative : {"error", "measurement"}, optional
+        What the derivative acts on.
+    u_min, u_max : float or None, optional
+        The output limits (``None``: no limit on that side).
+    anti_windup : {"none", "clamp"}, optional
+        The anti-windup scheme.
+
+    Examples
+    --------
+    >>> PID(2.0, 1.0, u_min=-50.0, u_max=50.0).saturated
+    True
+    >>> PID(2.0, 1.0).saturated
+    False
     """
 
     Kp: float
@@ -136,10 +158,12 @@ class PID:
 
 
 @dataclass
-class SimResult:
-    """Simulation result: ``t`` [nt]; ``y`` (measured, incl. d_o), ``u`` (saturated controller
-    output, without d_i), ``e = r - y``, ``r`` and ``v`` (controller output before saturation),
-    all [B, nt].  Values at a grid point are right limits (after the t[0] impulse jump)."""
+class SimResult(Response):
+    """Simulation result (a :class:`numeric.response.Response`): ``t`` [nt]; ``y`` (measured,
+    incl. d_o), ``u`` (saturated controller output, without d_i), ``e = r - y``, ``r`` and ``v``
+    (controller output before saturation), all [B, nt]; ``settings`` (step, method).  Values at
+    a grid point are right limits (after the t[0] impulse jump).  Divergence: a non-finite
+    sample (the exact discretisation has no other bound)."""
 
     t: np.ndarray
     y: np.ndarray
@@ -147,6 +171,11 @@ class SimResult:
     e: np.ndarray
     r: np.ndarray
     v: np.ndarray | None = None
+    settings: dict = field(default_factory=dict)
+
+    SIGNALS = ("y", "u", "e", "r", "v")
+    OUTPUTS = ("y",)
+    INPUTS = ("r",)
 
 
 # ----------------------------------------------------------------------------------- plants
@@ -186,7 +215,29 @@ def plant_realisation(num, den=None):
     """``(A, B, C, D)`` of ``num/den`` from :func:`scipy.signal.tf2ss` (controllable canonical);
     ``den=None``: ``num`` is a plant object (:func:`numeric.plant_input.as_num_den`).
 
-    A static gain (degree 0) gives empty ``A`` (0x0)."""
+    A static gain (degree 0) gives empty ``A`` (0x0).
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The numerator's coefficients, highest power first; with ``den=None`` a whole plant
+        (anything :func:`numeric.plant_input.as_num_den` takes).
+    den : array_like, optional
+        The denominator's coefficients, highest power first.
+
+    Returns
+    -------
+    A : ndarray, shape (n, n)
+    B : ndarray, shape (n, 1)
+    C : ndarray, shape (1, n)
+    D : float
+
+    Examples
+    --------
+    >>> A, B, C, D = plant_realisation([1.0], [1.0, 3.0, 2.0])
+    >>> A.tolist(), B.ravel().tolist(), C.tolist(), D
+    ([[-3.0, -2.0], [1.0, 0.0]], [1.0, 0.0], [[0.0, 1.0]], 0.0)
+    """
     num, den = _as_pair(num, den)
     if den.size == 1:  # static gain
         return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(num[-1] / den[0])
@@ -248,7 +299,25 @@ class PIDBlock:
 def pid_realisation(pid: PID) -> PIDBlock:
     """The controller of ``pid`` as a :class:`PIDBlock` (the one realisation of every PID
     form: :func:`simulate` closes the loop with it, and so does :mod:`numeric.adaptive` for
-    each candidate).  Output limits are not part of the block."""
+    each candidate).  Output limits are not part of the block.
+
+    Parameters
+    ----------
+    pid : PID
+        The controller.
+
+    Returns
+    -------
+    PIDBlock
+
+    Examples
+    --------
+    A filtered derivative adds the state ``w`` (``w' = q - N w``, output ``Kd N (q - N w)``):
+
+    >>> blk = pid_realisation(PID(2.0, 1.0, 0.5, N=10.0))
+    >>> blk.Ac.tolist(), blk.cc.tolist(), blk.de, blk.dq
+    ([[0.0, 0.0], [0.0, -10.0]], [1.0, -50.0], 2.0, 5.0)
+    """
     meas = pid.derivative == "measurement"
     if pid.N is not None and pid.Kd != 0.0:
         N = pid.N
@@ -360,7 +429,23 @@ def _balance(A: np.ndarray) -> np.ndarray:
 
 def expm_scaling(A) -> np.ndarray:
     """The balancing vectors :func:`expm` uses for ``A`` (``[..., n, n]`` -> ``[..., n]``):
-    diagonal power-of-two similarities from LAPACK gebal (ones for a non-finite matrix)."""
+    diagonal power-of-two similarities from LAPACK gebal (ones for a non-finite matrix).
+
+    Parameters
+    ----------
+    A : array_like, shape (..., n, n)
+        The matrices.
+
+    Returns
+    -------
+    ndarray, shape (..., n)
+        ``sc`` with ``diag(sc)^-1 A diag(sc)`` balanced.
+
+    Examples
+    --------
+    >>> expm_scaling([[0.0, 1e6], [1e-6, 0.0]]).tolist()
+    [1048576.0, 1.0]
+    """
     A = np.asarray(A, dtype=float)
     n = A.shape[-1]
     Af = A.reshape(-1, n, n)
@@ -386,7 +471,26 @@ def expm_taylor(A, plan=None) -> np.ndarray:
     sample) has to be cheap; the accuracy is the same (tested against scipy).
 
     ``plan``: ``(degree, powers or None)`` for these matrices, from
-    :func:`expm_taylor_plan` of a batch they belong to (default: of ``A`` itself)."""
+    :func:`expm_taylor_plan` of a batch they belong to (default: of ``A`` itself).
+
+    Parameters
+    ----------
+    A : array_like, shape (..., n, n)
+        Balanced matrices.
+    plan : tuple, optional
+        ``(degree, powers or None)`` from :func:`expm_taylor_plan`; default: the plan of ``A``.
+
+    Returns
+    -------
+    ndarray, shape (..., n, n)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> E = expm_taylor([[1.0, 0.0], [0.0, 2.0]])
+    >>> bool(np.allclose(E.diagonal(), np.exp([1.0, 2.0]), rtol=1e-15))
+    True
+    """
     A = np.asarray(A, dtype=float)
     n = A.shape[-1]
     batch = A.shape[:-2]
@@ -424,7 +528,29 @@ def expm_taylor_plan(A) -> tuple[int, np.ndarray | None]:
     scaling) or ``(16, powers [b])``, the scaling power applied to each matrix (the largest
     for all when they differ by at most 4).  With this plan a sub-batch gives each matrix its
     exponential in the whole batch bit for bit (numeric.adaptive recomputes only the
-    exponentials whose generator or treatment changed)."""
+    exponentials whose generator or treatment changed).
+
+    Parameters
+    ----------
+    A : ndarray, shape (b, n, n)
+        The batch.
+
+    Returns
+    -------
+    degree : int
+        12 or 16.
+    powers : ndarray of int, shape (b,), or None
+        The scaling power of each matrix (``None``: no scaling).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> expm_taylor_plan(np.array([[[0.1, 0.0], [0.0, 0.1]]]))
+    (12, None)
+    >>> degree, powers = expm_taylor_plan(np.array([[[3.0, 0.0], [0.0, 0.0]]]))
+    >>> degree, powers.tolist()
+    (16, [2])
+    """
     norms = np.abs(A).sum(axis=-2).max(axis=-1)
     top = norms.max()  # NaN if a matrix has one (then scaled, power 0)
     if top <= _THETA12:
@@ -480,6 +606,24 @@ def expm(A) -> np.ndarray:
     balancing: 1e-16 relative, tested against mpmath); (2) on small matrices it was measured up
     to ~100x slower on a loaded 2-core machine (BLAS thread start-up inside its compiled Padé
     step), while this numpy version costs a few matrix products and one ``solve``.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., n, n)
+        The matrices.
+
+    Returns
+    -------
+    ndarray, shape (..., n, n)
+
+    Examples
+    --------
+    A quarter turn of the harmonic oscillator:
+
+    >>> import numpy as np
+    >>> E = expm(np.array([[0.0, 1.0], [-1.0, 0.0]]) * np.pi / 2)
+    >>> np.round(E, 12).tolist()
+    [[0.0, 1.0], [-1.0, 0.0]]
     """
     A = np.asarray(A, dtype=float)
     n = A.shape[-1]
@@ -520,19 +664,36 @@ def _generator(M: int, A, Bs, Bd, bc) -> np.ndarray:
     ``xi' = A xi + Bs s + Bd sdot + bc``, ``s' = sdot`` (signals linear over a step), ``sdot``
     and 1 constant; ``expm(G tau) @ aug(t_k) = aug(t_k + tau)`` exactly."""
     m = A.shape[0]
-    W = M + 2 * _NSIG + 1
-    G = np.zeros((W, W))
-    G[:m, :m] = A
-    G[:m, M:M + _NSIG] = Bs
-    G[:m, M + _NSIG:M + 2 * _NSIG] = Bd
-    G[:m, -1] = bc
-    G[M:M + _NSIG, M + _NSIG:M + 2 * _NSIG] = np.eye(_NSIG)
-    return G
+    Ap = np.zeros((M, M))
+    Ap[:m, :m] = A
+    Bp = np.zeros((M, 2 * _NSIG + 1))  # inputs [s, sdot, 1]: s linear, sdot and 1 held
+    Bp[:m, :_NSIG] = Bs
+    Bp[:m, _NSIG:2 * _NSIG] = Bd
+    Bp[:m, -1] = bc
+    return hold_generator(Ap, Bp, ramps=_NSIG)
 
 
 def signal_slopes(S: np.ndarray, dt: float) -> np.ndarray:
     """Slopes of the signals ``S`` (``[..., nt]``) linear between samples: ``(S[k+1] - S[k])
-    / dt`` on step k, the last sample taking the previous step's slope."""
+    / dt`` on step k, the last sample taking the previous step's slope.
+
+    Parameters
+    ----------
+    S : ndarray, shape (..., nt)
+        Samples, time last (``nt >= 2``).
+    dt : float
+        The grid step.
+
+    Returns
+    -------
+    ndarray, shape (..., nt)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> signal_slopes(np.array([0.0, 1.0, 3.0]), 0.5).tolist()
+    [2.0, 4.0, 4.0]
+    """
     Sd = np.empty_like(S)
     Sd[..., :-1] = np.diff(S, axis=-1) / dt
     Sd[..., -1] = Sd[..., -2]
@@ -560,6 +721,46 @@ def simulate(
     (added to the plant output): a scalar (a step switched on at ``t[0]``), an array over ``t``,
     an array ``[B, nt]``, a callable of ``t``, or ``None`` (zero).  Signals are linearly
     interpolated between samples.  Zero initial state.  See the module docstring for the method.
+
+    Parameters
+    ----------
+    plants : plant or list of plants
+        One plant or a batch of them (above).
+    pids : PID or list of PID
+        One controller or a batch.
+    t : array_like
+        The uniform time grid.
+    reference : float, array_like, callable or None, optional
+        The reference ``r`` (default: a unit step).
+    input_disturbance : float, array_like, callable or None, optional
+        ``d_i``, added to the plant input.
+    output_disturbance : float, array_like, callable or None, optional
+        ``d_o``, added to the plant output.
+
+    Returns
+    -------
+    SimResult
+        ``y``, ``u``, ``e``, ``r``, ``v`` as ``[B, nt]``.
+
+    Examples
+    --------
+    Without saturation the loop equals its closed-loop transfer function
+    (:func:`closed_loop_tf`, through ``control.forced_response``) to rounding error:
+
+    >>> import control, numpy as np
+    >>> t = np.linspace(0.0, 20.0, 2001)
+    >>> pid = PID(2.0, 1.0)
+    >>> res = simulate(([1.0], [1.0, 1.0]), pid, t)
+    >>> T_r = closed_loop_tf([1.0], [1.0, 1.0], pid)[0]
+    >>> y_tf = control.forced_response(T_r, t, np.ones_like(t)).y[0]
+    >>> bool(np.max(np.abs(res.y[0] - y_tf)) < 1e-9)
+    True
+
+    A batch of two loops, the second saturated at ``u_max = 1.2``:
+
+    >>> res = simulate(([1.0], [1.0, 1.0]), [pid, PID(2.0, 1.0, u_max=1.2)], t)
+    >>> np.round(res.u.max(axis=1), 3).tolist(), np.round(res.y[:, -1], 3).tolist()
+    ([2.0, 1.2], [1.0, 1.0])
     """
     t, dt = uniform_grid(t)
     single_plant = _is_single_pair(plants)
@@ -643,7 +844,7 @@ def simulate(
         Vrow[b, M + _NSIG:M + 2 * _NSIG] = lp.Vd / g
         Yrow[b, :m] = lp.Yx
         Yrow[b, M:M + _NSIG] = lp.Ys
-    Psi = expm(Gen * dt)[:, :, :M]  # one batched call for every element and mode
+    Psi = exact_step(Gen, dt, M)  # one batched call for every element and mode
 
     # state and the impulse of an ideal derivative at t[0] (Heaviside convention)
     xi0 = np.zeros((B, M))
@@ -729,7 +930,10 @@ def simulate(
         v = np.where(sat, vlin * (1.0 - Vu[:, None]) + Vu[:, None] * u, vlin)
     y = vy[:, :, 1].T + Yu[:, None] * u
     r = S[:, 0, :].copy()
-    return SimResult(t=t.copy(), y=y, u=u, e=r - y, r=r, v=v)
+    settings = {"dt": dt, "saturated": bool(any_sat),
+                "method": "exact piecewise-linear discretisation (expm), first-order hold of "
+                          "r, d_i, d_o" + (", switching located" if any_sat else "")}
+    return SimResult(t=t.copy(), y=y, u=u, e=r - y, r=r, v=v, settings=settings)
 
 
 class _Switching:
@@ -856,7 +1060,32 @@ def closed_loop_tf(num, den=None, pid: PID | None = None):
     saturation) as ``control.TransferFunction``: an independent oracle by polynomial algebra
     (``G = n/d``, ``C = c_n/c_d``: ``T_r = n c_r/(d c_d + n c_y)``, ``T_di = n c_d/(...)``,
     ``T_do = d c_d/(...)``), not from this module's state-space model.  ``den=None``: ``num`` is
-    a plant object (``closed_loop_tf(G, pid=PID(...))``)."""
+    a plant object (``closed_loop_tf(G, pid=PID(...))``).
+
+    Parameters
+    ----------
+    num : array_like or plant object
+        The plant's numerator, highest power first; with ``den=None`` a whole plant.
+    den : array_like, optional
+        The plant's denominator, highest power first.
+    pid : PID
+        The controller (required; by keyword after a plant object).
+
+    Returns
+    -------
+    T_r, T_di, T_do : control.TransferFunction
+
+    Examples
+    --------
+    ``G = 1/(s + 1)`` with ``C = 2 + 1/s``: ``T_r = (2 s + 1)/(s^2 + 3 s + 1)``, static gain 1
+    from the reference, 0 from an output disturbance (the integrator):
+
+    >>> T_r, T_di, T_do = closed_loop_tf([1.0], [1.0, 1.0], PID(2.0, 1.0))
+    >>> [c.tolist() for c in (T_r.num[0][0], T_r.den[0][0])]
+    [[2.0, 1.0], [1.0, 3.0, 1.0]]
+    >>> float(T_r.dcgain()), float(T_do.dcgain())
+    (1.0, 0.0)
+    """
     import control
 
     n, d = _as_pair(num, den)

@@ -111,6 +111,35 @@ def step_specs(t, y, r=1.0, settling: float = 0.02, unsettled: str = "raise",
     against; ``None`` (default) = the last sample, ``"reference"`` = ``r`` (MATLAB's
     ``stepinfo(y, t, r)``), or numbers broadcasting to the leading axes.  ``steady_state_error``
     is ``|r - y(T)|`` in every case.
+
+    Parameters
+    ----------
+    t : array_like
+        The time grid, 1-D, increasing.
+    y : array_like
+        The response, last axis over ``t``.
+    r : float or array_like, optional
+        The reference (step height).
+    settling : float, optional
+        The settling band, relative to the final value.
+    unsettled : str, optional
+        ``"raise"`` or ``"nan"`` for a response that has not settled.
+    tail : float, optional
+        The response counts as settled when it stays in the band over the last ``tail``
+        fraction of the horizon.
+    final_value : None, str or array_like, optional
+        What rise time, band and overshoot are measured against.
+
+    Examples
+    --------
+    A second-order step response (``zeta = 0.447``, ``wn = 2.24``):
+
+    >>> import numpy as np
+    >>> t = np.linspace(0, 10, 2001)
+    >>> y = 1 - np.exp(-t) * (np.cos(2 * t) + 0.5 * np.sin(2 * t))
+    >>> s = step_specs(t, y)
+    >>> round(s["overshoot"], 2), round(s["peak_time"], 3), bool(s["settled"])
+    (20.79, 1.57, True)
     """
     try:
         t = np.asarray(t, dtype=float)

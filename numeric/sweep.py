@@ -125,13 +125,33 @@ class Controller:
     source: str = "given"
 
     def to_json(self) -> dict:
+        """``{"Kp", "Ki", "Kd", "N", "source"}`` (JSON-ready)."""
         return {"Kp": self.Kp, "Ki": self.Ki, "Kd": self.Kd, "N": self.N, "source": self.source}
 
 
 def controller_for(pf: PlantFile, Kp=None, Ki=None, Kd=None, N=None) -> Controller:
     """The sweep's PID: the given gains (``Kp`` and ``Ki`` both, ``Kd`` default 0), else the
     file's design or ``[controller]`` as ``pidkit plant analyse`` computes it; ``N`` adds the
-    derivative filter.  One-line :class:`InputError` when there is none."""
+    derivative filter.  One-line :class:`InputError` when there is none.
+
+    Parameters
+    ----------
+    pf : PlantFile
+        The plant file.
+    Kp, Ki, Kd : float, optional
+        Given gains (``Kp`` and ``Ki`` together; ``Kd`` default 0).
+    N : float, optional
+        The derivative filter ``Kd N s/(s + N)``.
+
+    Examples
+    --------
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s*(s + a)"},
+    ...                    "parameters": {"a": {"nominal": 1, "interval": [0.5, 2]}},
+    ...                    "controller": {"Kp": 2, "Ki": 1}})
+    >>> controller_for(pf), controller_for(pf, Kp=1.0, Ki=0.5).source
+    (Controller(Kp=2.0, Ki=1.0, Kd=0.0, N=None, source='controller'), 'given')
+    """
     from numeric.validate import finite
 
     if N is not None:
@@ -175,11 +195,24 @@ class SweepPlan:
         return -(-self.total // self.chunk_size)
 
     def chunk_range(self, i: int) -> tuple[int, int]:
+        """The sample numbers ``[start, stop)`` of chunk ``i``.
+
+        Parameters
+        ----------
+        i : int
+            The chunk number.
+        """
         a = i * self.chunk_size
         return a, min(self.total, a + self.chunk_size)
 
     def points(self, i: int) -> np.ndarray:
-        """The parameter values ``[n, p]`` of chunk ``i`` (columns in :attr:`names` order)."""
+        """The parameter values ``[n, p]`` of chunk ``i`` (columns in :attr:`names` order).
+
+        Parameters
+        ----------
+        i : int
+            The chunk number (``0 .. n_chunks - 1``).
+        """
         a, b = self.chunk_range(i)
         lo, hi = np.asarray(self.lo), np.asarray(self.hi)
         if self.method == "monte-carlo":
@@ -191,6 +224,7 @@ class SweepPlan:
         return np.stack([ax[j] for ax, j in zip(axes, idx, strict=True)], axis=1)
 
     def to_json(self) -> dict:
+        """The plan as JSON-ready values, with how the samples are drawn."""
         how = ("uniform in each interval; chunk i from numpy default_rng(SeedSequence(seed)"
                ".spawn(chunks)[i])" if self.method == "monte-carlo" else
                "linspace over each interval (ends included), C order: the last parameter "
@@ -215,7 +249,33 @@ def _count(value, what: str) -> int:
 def plan(pf: PlantFile, samples: int | None = None, grid: int | None = None, seed: int = 0,
          chunk_size: int = CHUNK_SIZE) -> SweepPlan:
     """The :class:`SweepPlan` of ``samples`` Monte Carlo points or a grid of ``grid`` points per
-    uncertain parameter (one of the two; neither: ``[analysis] samples`` Monte Carlo points)."""
+    uncertain parameter (one of the two; neither: ``[analysis] samples`` Monte Carlo points).
+
+    Parameters
+    ----------
+    pf : PlantFile
+        The plant file.
+    samples : int, optional
+        Monte Carlo sample count.
+    grid : int, optional
+        Grid points per uncertain parameter.
+    seed : int, optional
+        The Monte Carlo seed.
+    chunk_size : int, optional
+        Samples per chunk (task).
+
+    Examples
+    --------
+    A grid of 5 values of ``a`` in chunks of 2:
+
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s*(s + a)"},
+    ...                    "parameters": {"a": {"nominal": 1, "interval": [0.5, 2]}},
+    ...                    "controller": {"Kp": 2, "Ki": 1}})
+    >>> p = plan(pf, grid=5, chunk_size=2)
+    >>> p.n_chunks, p.chunk_range(2), p.points(2).tolist()
+    (3, (4, 5), [[2.0]])
+    """
     box = pf.box()
     if not box:
         raise InputError(f"{pf.source}: no uncertain parameter: give at least one parameter an "
@@ -252,7 +312,28 @@ def plan(pf: PlantFile, samples: int | None = None, grid: int | None = None, see
 def characteristic(pf: PlantFile, points: dict, ctl: Controller) -> np.ndarray:
     """The closed-loop characteristic polynomial at ``points`` ``{name: array}``, ``[n, d+1]``
     constant term first: the generated loop polynomial (3.19), or ``s L0 + N L`` with the
-    derivative filter (module docstring)."""
+    derivative filter (module docstring).
+
+    Parameters
+    ----------
+    pf : PlantFile
+        The plant file.
+    points : dict of str to array_like
+        Parameter name -> values (missing names at nominal).
+    ctl : Controller
+        The PID.
+
+    Examples
+    --------
+    ``s (s^2 + a s) + 2 s + 1``, constant first:
+
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s*(s + a)"},
+    ...                    "parameters": {"a": {"nominal": 1, "interval": [0.5, 2]}},
+    ...                    "controller": {"Kp": 2, "Ki": 1}})
+    >>> characteristic(pf, {"a": np.array([0.5, 2.0])}, controller_for(pf)).tolist()
+    [[1.0, 2.0, 0.5, 1.0], [1.0, 2.0, 2.0, 1.0]]
+    """
     loop = pf.coefficients(points, (ctl.Kp, ctl.Ki, ctl.Kd))[2]
     if ctl.N is None:
         return loop
@@ -272,7 +353,21 @@ def routh_margin(coeffs: np.ndarray) -> np.ndarray:
     the smallest first-column entry of the Routh array of the normalised polynomial, entries
     after the first non-positive pivot ignored; ``-inf`` where the leading coefficient is 0 or
     a coefficient is not finite.  Our own vectorised code (the symbolic array:
-    :func:`derive.routh.routh_array`)."""
+    :func:`derive.routh.routh_array`).
+
+    Parameters
+    ----------
+    coeffs : ndarray
+        ``[n, d + 1]`` polynomial coefficients, constant term first.
+
+    Examples
+    --------
+    ``s^2 + 2 s + 1`` scaled by ``w = 2``: ``s^2 + s + 1/4``, first column ``1, 1, 1/4``;
+    ``s^2 - s + 1`` is unstable:
+
+    >>> routh_margin(np.array([[1.0, 2.0, 1.0], [1.0, -1.0, 1.0]])).tolist()
+    [0.25, -1.0]
+    """
     c = np.asarray(coeffs, dtype=float)
     N, m = c.shape
     n = m - 1
@@ -374,7 +469,24 @@ def evaluate_chunk(task: ChunkTask) -> dict[str, np.ndarray]:
     """The per-sample results of one chunk: ``params`` ``[n, p]``, ``stable``, the
     :data:`MARGINS` and, when the task simulates, ``simulated``, ``settled`` (bools), the
     :data:`SPECS` and :data:`INDICES` (NaN where not computed).  A pure function of ``task``
-    (the same numbers in any process)."""
+    (the same numbers in any process).
+
+    Parameters
+    ----------
+    task : ChunkTask
+        The chunk.
+
+    Examples
+    --------
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s*(s + a)"},
+    ...                    "parameters": {"a": {"nominal": 1, "interval": [0.5, 2]}},
+    ...                    "controller": {"Kp": 2, "Ki": 1}})
+    >>> p = plan(pf, grid=5, chunk_size=2)
+    >>> [task] = tasks_for(pf, p, controller_for(pf), simulate=False)[:1]
+    >>> evaluate_chunk(task)["stable"].tolist()         # a = 0.5 is on the boundary (2a = 1)
+    [False, True]
+    """
     ctx = contextlib.nullcontext()
     if task.gen_dir:
         from derive import codegen
@@ -415,6 +527,25 @@ def evaluate_chunk(task: ChunkTask) -> dict[str, np.ndarray]:
 def tasks_for(pf: PlantFile, sweep_plan: SweepPlan, ctl: Controller, *, simulate: bool = True,
               horizon: float | None = None, n_time: int = SIM_POINTS,
               gen_dir: str | None = None) -> list[ChunkTask]:
+    """One :class:`ChunkTask` per chunk of ``sweep_plan``, in chunk order.
+
+    Parameters
+    ----------
+    pf : PlantFile
+        The plant file.
+    sweep_plan : SweepPlan
+        The samples and chunks (:func:`plan`).
+    ctl : Controller
+        The PID.
+    simulate : bool, optional
+        Simulate the stable samples' step responses (keyword only, as all below).
+    horizon : float, optional
+        The simulation horizon (s); default from the nominal loop.
+    n_time : int, optional
+        Time points of a simulation.
+    gen_dir : str, optional
+        The folder of generated code for the workers.
+    """
     return [ChunkTask(pf, sweep_plan, i, ctl, simulate, horizon, n_time, gen_dir)
             for i in range(sweep_plan.n_chunks)]
 
@@ -470,7 +601,32 @@ def run_tasks(tasks: list[ChunkTask], *, workers: int | None = None,
               timeout: float | None = None) -> tuple[list[dict], dict]:
     """Evaluate the chunks: in-process, on a ``LocalCluster`` of ``workers`` processes, on the
     cluster at ``scheduler``, or on ``client``.  Returns ``(results in chunk order,
-    execution info)``."""
+    execution info)``.
+
+    Parameters
+    ----------
+    tasks : list of ChunkTask
+        The chunks (:func:`tasks_for`).
+    workers : int, optional
+        Run on a ``LocalCluster`` of this many processes (keyword only, as all below).
+    scheduler : str, optional
+        The address of an existing cluster's scheduler.
+    client : distributed.Client, optional
+        An existing client.
+    timeout : float, optional
+        Seconds to wait connecting to ``scheduler``.
+
+    Examples
+    --------
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s*(s + a)"},
+    ...                    "parameters": {"a": {"nominal": 1, "interval": [0.5, 2]}},
+    ...                    "controller": {"Kp": 2, "Ki": 1}})
+    >>> tasks = tasks_for(pf, plan(pf, grid=5, chunk_size=2), controller_for(pf), simulate=False)
+    >>> results, info = run_tasks(tasks)                # in-process
+    >>> len(results), info["mode"]
+    (3, 'local')
+    """
     given = sum(v is not None for v in (workers, scheduler, client))
     if given > 1:
         raise InputError("give --workers or --scheduler, not both")
@@ -571,7 +727,27 @@ def _metric(arrays: dict, name: str, mask: np.ndarray, names: tuple[str, ...]) -
 
 
 def summarise(arrays: dict, names: tuple[str, ...]) -> dict:
-    """The statistics of the module docstring from the combined per-sample arrays."""
+    """The statistics of the module docstring from the combined per-sample arrays.
+
+    Parameters
+    ----------
+    arrays : dict of str to ndarray
+        The per-sample arrays (:func:`combine`).
+    names : tuple of str
+        The uncertain parameters' names (the columns of ``arrays["params"]``).
+
+    Examples
+    --------
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s*(s + a)"},
+    ...                    "parameters": {"a": {"nominal": 1, "interval": [0.5, 2]}},
+    ...                    "controller": {"Kp": 2, "Ki": 1}})
+    >>> p = plan(pf, grid=5, chunk_size=2)
+    >>> results, _ = run_tasks(tasks_for(pf, p, controller_for(pf), simulate=False))
+    >>> stats = summarise(combine(results), p.names)
+    >>> stats["samples"], stats["stable"], stats["routh"]["disagreements"]
+    (5, 4, 0)
+    """
     total = int(arrays["stable"].size)
     stable = arrays["stable"]
     rs = arrays["routh_margin"] > 0
@@ -613,6 +789,8 @@ class SweepResult:
     plant: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
+        """The sweep as JSON-ready values: plan, controller, simulation settings, the
+        summary's statistics, execution and timings (the per-sample arrays left out)."""
         return {"command": "sweep", "plant": self.plant, "sampling": self.plan.to_json(),
                 "controller": self.controller.to_json(), "simulation": self.simulation,
                 **self.summary, "execution": self.execution, "timings": self.timings}
@@ -637,7 +815,50 @@ def sweep(pf: PlantFile, *, samples: int | None = None, grid: int | None = None,
           chunk_size: int = CHUNK_SIZE, n_time: int = SIM_POINTS, workers: int | None = None,
           scheduler: str | None = None, client=None) -> SweepResult:
     """Sweep the plant file's parameter box (module docstring).  ``controller``: default the
-    file's (:func:`controller_for`); ``simulate=False``: stability and Routh margin only."""
+    file's (:func:`controller_for`); ``simulate=False``: stability and Routh margin only.
+
+    Parameters
+    ----------
+    pf : PlantFile
+        The plant file.
+    samples : int, optional
+        Monte Carlo sample count (keyword only, as all below).
+    grid : int, optional
+        Grid points per uncertain parameter.
+    seed : int, optional
+        The Monte Carlo seed.
+    controller : Controller, optional
+        The PID (default :func:`controller_for` of the file).
+    simulate : bool, optional
+        Simulate the stable samples' step responses.
+    chunk_size : int, optional
+        Samples per chunk.
+    n_time : int, optional
+        Time points of a simulation.
+    workers : int, optional
+        Run on a ``LocalCluster`` of this many processes.
+    scheduler : str, optional
+        The address of an existing cluster's scheduler.
+    client : distributed.Client, optional
+        An existing client.
+
+    Returns
+    -------
+    SweepResult
+
+    Examples
+    --------
+    ``s^3 + a s^2 + 2 s + 1`` is stable for ``a > 1/2`` (Routh): of the grid 0.5 .. 2, four
+    of five values.
+
+    >>> from numeric.plant import from_mapping
+    >>> pf = from_mapping({"plant": {"num": "1", "den": "s*(s + a)"},
+    ...                    "parameters": {"a": {"nominal": 1, "interval": [0.5, 2]}},
+    ...                    "controller": {"Kp": 2, "Ki": 1}})
+    >>> result = sweep(pf, grid=5, simulate=False)
+    >>> result.summary["stable_fraction"], result.plan.method
+    (0.8, 'grid')
+    """
     t0 = time.perf_counter()
     sp = plan(pf, samples, grid, seed, chunk_size)
     if workers is not None:

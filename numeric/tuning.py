@@ -66,6 +66,7 @@ class Range:
     source: str = ""
 
     def text(self) -> str:
+        """The constraint as text, e.g. ``0.1 <= L/T <= 1``."""
         parts = []
         if self.min is not None:
             parts.append(f"{self.min:g} {'<=' if self.include_min else '<'} ")
@@ -77,6 +78,14 @@ class Range:
         return "".join(parts)
 
     def value(self, values: dict[str, float]) -> float:
+        """The constrained quantity (a name, or ``x/y``, ``x-y``, ``x+y`` of two names) at the
+        plant.
+
+        Parameters
+        ----------
+        values : dict
+            ``{name: value}`` of the plant parameters.
+        """
         q = self.quantity
         for op in "/-+":
             if op in q:
@@ -89,6 +98,13 @@ class Range:
         return values[q]
 
     def holds(self, v: float) -> bool:
+        """Whether the value ``v`` of the quantity satisfies the constraint (``nan`` never does).
+
+        Parameters
+        ----------
+        v : float
+            The value of the quantity (:meth:`value`).
+        """
         if math.isnan(v):
             return False
         if self.nonzero and v == 0:
@@ -133,6 +149,14 @@ class Rule:
 
     # --- data access ------------------------------------------------------------------------
     def variant(self, variant: str | None = None) -> Variant:
+        """The variant called ``variant`` (the default when ``None``); InputError for an unknown
+        one.
+
+        Parameters
+        ----------
+        variant : str, optional
+            ``"printed"``, ``"classical"``, ``"corrected"``, ... as the rule's file lists them.
+        """
         name = variant or self.default_variant
         if name not in self.variants:
             raise InputError(
@@ -141,10 +165,25 @@ class Rule:
         return self.variants[name]
 
     def controllers(self, variant: str | None = None) -> tuple[str, ...]:
+        """The controller types (``"P"``, ``"PI"``, ``"PID"``, ...) the variant defines.
+
+        Parameters
+        ----------
+        variant : str, optional
+            The variant (the default when ``None``).
+        """
         return tuple(self.variant(variant).controllers)
 
     def terms(self, controller: str, variant: str | None = None) -> dict[str, dict]:
-        """The stored term specs ``{term: {form, constants}}`` of one controller type."""
+        """The stored term specs ``{term: {form, constants}}`` of one controller type.
+
+        Parameters
+        ----------
+        controller : str
+            ``"P"``, ``"PI"``, ``"PD"`` or ``"PID"``.
+        variant : str, optional
+            The variant (the default when ``None``).
+        """
         v = self.variant(variant)
         if controller not in v.controllers:
             raise InputError(
@@ -154,14 +193,38 @@ class Rule:
         return v.controllers[controller]
 
     def expressions(self, controller: str, variant: str | None = None) -> dict[str, sp.Expr]:
-        """SymPy expressions of the terms (``oo`` for an absent integral, ``nan`` for '-')."""
+        """SymPy expressions of the terms (``oo`` for an absent integral, ``nan`` for '-').
+
+        Parameters
+        ----------
+        controller : str
+            ``"P"``, ``"PI"``, ``"PD"`` or ``"PID"``.
+        variant : str, optional
+            The variant (the default when ``None``).
+        """
         return {t: ra.build(spec) for t, spec in self.terms(controller, variant).items()}
 
     def label(self, controller: str, term: str, variant: str | None = None) -> str:
-        """The term as the thesis prints it (rendered from the data), e.g. ``0.85 T_c``."""
+        """The term as the thesis prints it (rendered from the data), e.g. ``0.85 T_c``.
+
+        Parameters
+        ----------
+        controller : str
+            ``"P"``, ``"PI"``, ``"PD"`` or ``"PID"``.
+        term : str
+            The term (``"Kp"``, ``"Ti"``, ``"Td"``, ...).
+        variant : str, optional
+            The variant (the default when ``None``).
+
+        Examples
+        --------
+        >>> get_rule("zn1").label("PID", "Kp")
+        '1.2/a'
+        """
         return ra.render(self.terms(controller, variant)[term], self.symbols)
 
     def range_text(self) -> str:
+        """The rule's validity ranges as text, joined by ``"; "``."""
         return "; ".join(r.text() for r in self.ranges)
 
     # --- validation -------------------------------------------------------------------------
@@ -170,6 +233,11 @@ class Rule:
 
         The IMC rule takes ``num = [a0, a1]``, ``den = [b0, b1, b2]`` for (2.9), highest power
         first; shorter lists are padded with leading zeros (``num = [1]`` is ``a0 = 0, a1 = 1``).
+
+        Parameters
+        ----------
+        plant : dict
+            The plant parameters by name, possibly with ``num``/``den`` lists.
         """
         if not self.coefficients or not ({"num", "den"} & set(plant)):
             return plant
@@ -194,7 +262,17 @@ class Rule:
         return plant
 
     def check(self, controller: str, variant: str | None = None, **plant) -> dict[str, float]:
-        """Validate plant parameters (types, presence, validity ranges); return them as floats."""
+        """Validate plant parameters (types, presence, validity ranges); return them as floats.
+
+        Parameters
+        ----------
+        controller : str
+            ``"P"``, ``"PI"``, ``"PD"`` or ``"PID"``.
+        variant : str, optional
+            The variant (the default when ``None``).
+        **plant : float
+            The plant parameters by name.
+        """
         plant = self.expand_coefficients(plant)
         needed = list(self.parameters)
         if self.kind == "formula":
@@ -314,7 +392,13 @@ def _load(directory: str) -> dict[str, Rule]:
 
 
 def load_rules(directory: str | Path | None = None) -> dict[str, Rule]:
-    """All rules, by name (cached per directory; default ``numeric/rules``)."""
+    """All rules, by name (cached per directory; default ``numeric/rules``).
+
+    Parameters
+    ----------
+    directory : str or Path, optional
+        The folder of rule files (``numeric/rules`` when ``None``).
+    """
     return dict(_load(str(directory or RULES_DIR)))
 
 
@@ -330,7 +414,13 @@ def _aliases(directory: str) -> dict[str, str]:
 
 
 def get_rule(name: str) -> Rule:
-    """The rule called ``name`` (or one of its ``aliases``, e.g. ``imc`` for ``imc_pid``)."""
+    """The rule called ``name`` (or one of its ``aliases``, e.g. ``imc`` for ``imc_pid``).
+
+    Parameters
+    ----------
+    name : str
+        The rule's name or one of its aliases.
+    """
     rules = _load(str(RULES_DIR))
     key = _aliases(str(RULES_DIR)).get(name) if isinstance(name, str) else None
     if key is None:
@@ -339,6 +429,21 @@ def get_rule(name: str) -> Rule:
 
 
 # --- evaluation ----------------------------------------------------------------------------
+#: what each plant parameter of :data:`derive.rules_algebra.PLANT_SYMBOLS` is (the generated
+#: rule functions' argument documentation)
+PLANT_DOCS = {
+    "K": "plant gain K of the FOPDT model K e^(-L s)/(T s + 1)", "T": "time constant T (s)",
+    "L": "dead time L (s)", "Kc": "ultimate gain Kc (Ziegler-Nichols 2)",
+    "Tc": "ultimate period Tc (s)", "a0": "plant denominator coefficient a0 (IMC, (2.20))",
+    "a1": "plant denominator coefficient a1", "b0": "plant coefficient b0",
+    "b1": "plant coefficient b1", "b2": "plant coefficient b2",
+    "lam": "IMC filter time constant lambda (s)", "k": "SIMC plant gain k",
+    "theta": "SIMC effective delay theta (s)", "tau1": "SIMC dominant time constant tau1 (s)",
+    "tau2": "SIMC second time constant tau2 (s)",
+    "tau_c": "SIMC closed-loop time constant tau_c (s)",
+}
+
+
 @cache
 def _compiled(rule: str, variant: str, controller: str):
     r = get_rule(rule)
@@ -350,18 +455,36 @@ def _compiled(rule: str, variant: str, controller: str):
 
     defined = {term: e for term, e in exprs.items() if not e.has(sp.nan)}
     fn = codegen.generate("tuning_rule", defined, syms, backend="math", cse=False,
-                          doc=f"Tuning rule {rule} ({variant}), {controller} terms.")
+                          doc=f"Tuning rule {rule} ({variant}), {controller} terms.",
+                          arg_docs={s.name: PLANT_DOCS[names[s]] for s in syms})
     return args, {term: (None if term not in defined else fn) for term in exprs}
 
 
 def ideal_to_parallel(Kp: float, Ti: float, Td: float) -> dict[str, float]:
-    """``Kp (1 + 1/(Ti s) + Td s)`` (ideal form (2.1)) -> ``Kp + Ki/s + Kd s`` (2.5)."""
+    """``Kp (1 + 1/(Ti s) + Td s)`` (ideal form (2.1)) -> ``Kp + Ki/s + Kd s`` (2.5).
+
+    Parameters
+    ----------
+    Kp, Ti, Td : float
+        The ideal-form gain and time constants.
+
+    Examples
+    --------
+    >>> ideal_to_parallel(2.0, 4.0, 0.5)
+    {'Kp': 2.0, 'Ki': 0.5, 'Kd': 1.0, 'Ti': 4.0, 'Td': 0.5}
+    """
     Ki = 0.0 if math.isinf(Ti) else Kp / Ti
     return {"Kp": Kp, "Ki": Ki, "Kd": Kp * Td, "Ti": Ti, "Td": Td}
 
 
 def parallel(Kp: float, Ki: float, Kd: float) -> dict[str, float]:
-    """Parallel gains with the equivalent ideal-form ``Ti = Kp/Ki``, ``Td = Kd/Kp``."""
+    """Parallel gains with the equivalent ideal-form ``Ti = Kp/Ki``, ``Td = Kd/Kp``.
+
+    Parameters
+    ----------
+    Kp, Ki, Kd : float
+        The parallel gains.
+    """
     Ti = math.inf if Ki == 0 else Kp / Ki
     Td = (0.0 if Kd == 0 else math.inf) if Kp == 0 else Kd / Kp
     return {"Kp": Kp, "Ki": Ki, "Kd": Kd, "Ti": Ti, "Td": Td}
@@ -373,6 +496,16 @@ def series_to_parallel(Kc: float, tauI: float, tauD: float) -> dict[str, float]:
     Expanding: ``Kc (1 + tauD/tauI) + (Kc/tauI)/s + Kc tauD s``, so ``Kp = Kc (1 + tauD/tauI)``,
     ``Ki = Kc/tauI``, ``Kd = Kc tauD``; the ideal-form equivalents are ``Ti = tauI + tauD`` and
     ``Td = tauI tauD/(tauI + tauD)`` (Skogestad 2003; thesis (2.1)-(2.3)).
+
+    Parameters
+    ----------
+    Kc, tauI, tauD : float
+        The series-form gain and time constants.
+
+    Examples
+    --------
+    >>> series_to_parallel(2.0, 4.0, 1.0)
+    {'Kp': 2.5, 'Ki': 0.5, 'Kd': 2.0, 'Ti': 5.0, 'Td': 0.8}
     """
     if not (tauI > 0 and tauD >= 0):
         raise InputError(f"series PID needs tauI > 0 and tauD >= 0, got {tauI}, {tauD}")
@@ -397,6 +530,29 @@ def evaluate(rule: str, controller: str = "PID", variant: str | None = None, **p
     and optional ``q, r``.  Controller names are case-insensitive (``"pid"``).
     Raises ``InputError`` for an unknown rule/variant/controller, missing or non-finite
     parameters, or a plant outside the rule's validity range.
+
+    Parameters
+    ----------
+    rule : str
+        The rule's name or alias (``"zn1"``, ``"cohen_coon"``, ``"imc"``, ...).
+    controller : str, optional
+        ``"P"``, ``"PI"``, ``"PD"`` or ``"PID"`` (case-insensitive), or a variant's name.
+    variant : str, optional
+        The variant (the rule's default when ``None``).
+    **plant : float or list
+        The plant parameters by name (see above).
+
+    Returns
+    -------
+    dict
+        ``{"Kp", "Ki", "Kd", "Ti", "Td"}``.
+
+    Examples
+    --------
+    Ziegler-Nichols' step-response rule for ``K = 1, T = 10, L = 1`` (``a = K L/T = 0.1``):
+
+    >>> {k: round(v, 4) for k, v in evaluate("zn1", "PID", K=1.0, T=10.0, L=1.0).items()}
+    {'Kp': 12.0, 'Ki': 6.0, 'Kd': 6.0, 'Ti': 2.0, 'Td': 0.5}
     """
     r = get_rule(rule)
     if not isinstance(controller, str):

@@ -16,7 +16,24 @@ def finite(x, what: str) -> float:
     """``x`` as a float; InputError unless it is a finite real number (bools refused).
 
     A string goes through the project's own number parser (:func:`derive.parse.parse_number`),
-    never Python's ``float``: that one also takes ``1_0``, ``nan`` and non-ASCII digits."""
+    never Python's ``float``: that one also takes ``1_0``, ``nan`` and non-ASCII digits.
+
+    Parameters
+    ----------
+    x : object
+        A number or a numeric string.
+    what : str
+        The name of the input in error messages.
+
+    Examples
+    --------
+    >>> finite("1e-3", "kd")
+    0.001
+    >>> finite(float("nan"), "kd")
+    Traceback (most recent call last):
+    ...
+    derive.errors.InputError: kd must be a finite number, got nan
+    """
     if isinstance(x, bool):
         raise InputError(f"{what} must be a finite number, got {x!r}")
     if isinstance(x, str):
@@ -33,7 +50,15 @@ def finite(x, what: str) -> float:
 
 
 def finite_real(x, what: str) -> float:
-    """As :func:`finite` but only for real-number objects (no numeric strings)."""
+    """As :func:`finite` but only for real-number objects (no numeric strings).
+
+    Parameters
+    ----------
+    x : object
+        A real number.
+    what : str
+        The name of the input in error messages.
+    """
     if isinstance(x, bool) or not isinstance(x, numbers.Real):
         raise InputError(f"{what} must be a real number, got {x!r}")
     return finite(x, what)
@@ -42,7 +67,22 @@ def finite_real(x, what: str) -> float:
 def coefficients(c, what: str, *, zero: str = "allow") -> np.ndarray:
     """A polynomial's coefficients (highest power first) as a float array, leading zeros
     stripped.  ``zero="allow"`` returns ``[0.]`` for the zero polynomial, ``"reject"`` raises
-    (with "(zero gain)" for a numerator)."""
+    (with "(zero gain)" for a numerator).
+
+    Parameters
+    ----------
+    c : array_like
+        The coefficients.
+    what : str
+        The name of the input in error messages.
+    zero : str, optional
+        ``"allow"`` or ``"reject"`` the zero polynomial.
+
+    Examples
+    --------
+    >>> coefficients([0, 0, 1, 2], "den").tolist()
+    [1.0, 2.0]
+    """
     if isinstance(c, (str, bytes)):
         raise InputError(f"{what} must be a list of coefficients, not a string")
     try:
@@ -64,7 +104,19 @@ def coefficients(c, what: str, *, zero: str = "allow") -> np.ndarray:
 
 def uniform_grid(t) -> tuple[np.ndarray, float]:
     """A simulation time grid: 1-D, finite, increasing, uniformly spaced (to 1e-6 of a step);
-    returns ``(t, dt)``."""
+    returns ``(t, dt)``.
+
+    Parameters
+    ----------
+    t : array_like
+        The time grid.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> uniform_grid(np.linspace(0, 1, 5))[1]
+    0.25
+    """
     try:
         t = np.asarray(t, dtype=float)
     except (TypeError, ValueError):
@@ -84,7 +136,17 @@ def uniform_grid(t) -> tuple[np.ndarray, float]:
 def signal_array(name: str, sig, t: np.ndarray) -> np.ndarray:
     """An exogenous signal on the grid ``t`` as a float array ``[nt]`` or ``[rows, nt]`` (not
     yet broadcast to a batch): ``None`` (zero), a scalar (a step at ``t[0]``), an array over
-    ``t`` or ``[rows, nt]``, or a callable of ``t``."""
+    ``t`` or ``[rows, nt]``, or a callable of ``t``.
+
+    Parameters
+    ----------
+    name : str
+        The signal's name in error messages.
+    sig : None, float, array_like or callable
+        The signal.
+    t : ndarray
+        The time grid.
+    """
     nt = t.size
     if sig is None:
         return np.zeros(nt)

@@ -87,7 +87,13 @@ _OPT_STARTS = 8
 
 
 def thesis_box(model: str) -> dict[str, tuple[float, float]]:
-    """A copy of the thesis's box for ``model`` (:data:`THESIS_BOXES`)."""
+    """A copy of the thesis's box for ``model`` (:data:`THESIS_BOXES`).
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    """
     return dict(THESIS_BOXES[dw._model(model)])
 
 
@@ -116,7 +122,22 @@ def full_box(model: str, box: Mapping | None = None, params: Any = None
              ) -> dict[str, tuple[float, float]]:
     """Every parameter of ``model`` with its interval: ``box`` entries override the thesis's
     box, the rest keep it, fixed names take ``params`` as ``(v, v)``.  Validated: known names,
-    finite numbers, ``lo <= hi``, all values positive (time constants, gains, R, c, H, D)."""
+    finite numbers, ``lo <= hi``, all values positive (time constants, gains, R, c, H, D).
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    box : mapping, optional
+        ``{name: (lo, hi)}`` overriding the thesis's box.
+    params : mapping or object, optional
+        Values for the fixed names.
+
+    Examples
+    --------
+    >>> full_box("nonreheat", {"R": (2, 3)})["R"]
+    (2.0, 3.0)
+    """
     model = dw._model(model)
     names = dw.PARAMETERS[model]
     p = _params(model, params)
@@ -175,6 +196,7 @@ class WorstCase:
         return len(self.lower) - 1
 
     def to_json(self) -> dict:
+        """The result as a JSON-ready dict (floats, names and verdicts)."""
         return {
             "model": self.model,
             "box": {k: list(v) for k, v in self.box.items()},
@@ -225,12 +247,24 @@ def _compiled(model: str, gains: tuple | None, printed: bool):
     return tuple(exprs), monos, funcs
 
 
+#: what each LFC parameter of :data:`derive.worst_case.PARAMETERS` is (the generated
+#: functions' argument documentation)
+PARAMETER_DOCS = {
+    "K_P": "power-system gain K_P (Hz/p.u. MW)", "T_P": "power-system time constant T_P (s)",
+    "T_G": "governor time constant T_G (s)", "T_T": "turbine time constant T_T (s)",
+    "T_R": "reheat time constant T_R (s)", "c": "reheat fraction c of the turbine power",
+    "R": "speed regulation R (Hz/p.u. MW)", "H": "inertia constant H (s)",
+    "D": "load damping D (p.u. MW/Hz)",
+}
+
+
 def _coefficient_function(syms, expr):
     """``f(*params) -> ndarray`` of one coefficient (:func:`derive.codegen.generate`)."""
     from derive import codegen
 
     fn = codegen.generate("worst_case_coefficient", {"c": expr}, syms,
-                          doc="One coefficient of the LFC loop polynomial.", cse=False)
+                          doc="One coefficient of the LFC loop polynomial.", cse=False,
+                          arg_docs={a.name: PARAMETER_DOCS[a.name] for a in syms})
     return lambda *x: fn(*x)["c"]
 
 
@@ -279,7 +313,36 @@ def worst_case(model: str, box: Mapping | None = None, params: Any = None, *,
     ``params``: values for fixed names (a mapping or an object with attributes such as
     ``numeric.lfc.AreaParams``); ``gains = (Kp, Ki, Kd)``: bound the PID loop's characteristic
     polynomial instead of the plant's; ``printed``: the reheat plant as printed in (6.4)
-    (``c T_R + 1``).  Returns :class:`WorstCase` (g3 constant term first)."""
+    (``c T_R + 1``).  Returns :class:`WorstCase` (g3 constant term first).
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    box : mapping, optional
+        ``{name: (lo, hi)}`` overriding the thesis's box.
+    params : mapping or object, optional
+        Values for the fixed names.
+    gains : tuple, optional
+        ``(Kp, Ki, Kd)``: bound the PID loop's polynomial.
+    printed : bool, optional
+        The reheat plant as printed in (6.4).
+    seed : int, optional
+        The seed of the optimiser's random starts (for a coefficient whose monotonicity is not
+        proved).
+
+    Returns
+    -------
+    WorstCase
+
+    Examples
+    --------
+    Theorem 6.1's g3 of the non-reheat plant over the thesis's box, constant term first:
+
+    >>> w = worst_case("nonreheat").to_json()
+    >>> [round(c, 3) for c in w["g3"]], w["g3_pattern"], w["robustly_stable"]
+    ([151.0, 10.19, 1.906, 1.62], ['u', 'l', 'l', 'u'], False)
+    """
     model = dw._model(model)
     if printed and model != "reheat":
         raise InputError("printed= applies to the reheat model only (the c T_R + 1 misprint)")
@@ -322,7 +385,30 @@ def sample_coefficients(model: str, box: Mapping | None = None, params: Any = No
                         n: int = 10_000, seed: int = 0, gains=None,
                         printed: bool = False) -> np.ndarray:
     """Coefficients (constant first) of ``n`` seeded uniform random plants in the box plus all
-    vertices: array ``[n + 2^m, degree + 1]`` (for checking bounds against real plants)."""
+    vertices: array ``[n + 2^m, degree + 1]`` (for checking bounds against real plants).
+
+    Parameters
+    ----------
+    model : str
+        ``"nonreheat"``, ``"reheat"`` or ``"newengland"``.
+    box : mapping, optional
+        ``{name: (lo, hi)}`` overriding the thesis's box.
+    params : mapping or object, optional
+        Values for the fixed names.
+    n : int, optional
+        The number of random plants.
+    seed : int, optional
+        The seed of the sample.
+    gains : tuple, optional
+        ``(Kp, Ki, Kd)``: the PID loop's polynomial instead of the plant's.
+    printed : bool, optional
+        The reheat plant as printed in (6.4).
+
+    Examples
+    --------
+    >>> sample_coefficients("nonreheat", n=10).shape   # 10 plants + 2^5 vertices, degree 3
+    (42, 4)
+    """
     model = dw._model(model)
     fb = full_box(model, box, params)
     names = list(dw.PARAMETERS[model])

@@ -57,10 +57,12 @@ from derive.codegen import SpecialFileError, read_regular_file
 
 ROOT = Path(__file__).resolve().parent.parent
 
-#: Folders whose ``.py`` files enter every study's key, and the data files that do.
+#: Folders whose ``.py`` files enter every study's key, the ``reports`` modules the studies
+#: import (``tests/test_cache_robust.py`` checks the list is complete), and the data files.
 SOURCE_DIRS = ("derive", "numeric", "reports/studies")
-SOURCE_FILES = ("reports/study.py", "reports/content.py")
-SOURCE_GLOBS = ("numeric/rules/*.toml",)
+SOURCE_FILES = ("reports/study.py", "reports/content.py", "reports/kit.py",
+                "reports/cips_loops.py", "reports/claims.py")
+SOURCE_GLOBS = ("numeric/rules/*.toml", "derive/data/*.toml")
 
 LIBRARIES = ("numpy", "scipy", "sympy", "control", "matplotlib")
 

@@ -282,9 +282,9 @@ def glossary() -> dict:
 
 def write_pages(dest: Path, *, doc: dict, runs, entries: list[Entry], summary: dict,
                 chapters: list[str], claim_chapters: dict[str, str], tables: dict,
-                figures: dict) -> None:
-    """index.html, one page per chapter, ledger.html, errata.html, derivations.html,
-    provenance.html, style.css and the static files."""
+                figures: dict, quick_checks: dict | None = None) -> None:
+    """index.html, one page per chapter, ledger.html, errata.html, derivations.html (with the
+    build's ``quick_checks`` result), provenance.html, style.css and the static files."""
     from reports import errata as errata_mod  # noqa: PLC0415
     from reports import ledger_page  # noqa: PLC0415 (it imports this module)
 
@@ -325,7 +325,7 @@ def write_pages(dest: Path, *, doc: dict, runs, entries: list[Entry], summary: d
         page_title="Errata", errata=er, **(common | {"toc": er["toc"]})))
     from reports.derivations_page import derivations_view  # noqa: PLC0415 (imports SymPy)
 
-    dv = derivations_view({r.key: r.error for r in runs})
+    dv = derivations_view({r.key: r.error for r in runs}, quick_checks)
     render.write_text(dest / "derivations.html", env.get_template("derivations.html").render(
         page_title="Derivations and their checks", d=dv, **(common | {"toc": dv["toc"]})))
     sources = {r.key: study_source(r) for r in runs}

@@ -15,7 +15,10 @@ registered study or a claims file):
 3. JSON round-trip every result (so a cached and an uncached build are byte-identical), check it
    (a value for a claim that no claims file has, a table cell naming an unknown claim, or two
    studies regenerating the same claim/table/figure, is an error), and assess every claim
-   (:mod:`reports.ledger`);
+   (:mod:`reports.ledger`); run the derivations' quick checks in this process
+   (:mod:`reports.quick_checks`; their result cached by the source digest, like a study's: a
+   failing check is shown failed on the derivations page and in the build's ``quick_checks``
+   summary, never an abort);
 4. write the whole report into ``build/.report-tmp-<random>/`` and swap it in for
    ``build/report/``: the old report is renamed to ``.report-old-<random>``, the new one renamed
    to ``report``, the old one deleted.  An interrupted build (exception, Ctrl-C, kill) leaves the
@@ -123,6 +126,7 @@ figures = LazyModule("reports.figures", globals())  # matplotlib
 ledger = LazyModule("reports.ledger", globals())
 render = LazyModule("reports.render", globals())  # jinja2
 study_mod = LazyModule("reports.study", globals(), "study_mod")  # numpy
+quick_checks = LazyModule("reports.quick_checks", globals())
 
 REPORT = "report"
 TMP_PREFIX = ".report-tmp-"
@@ -183,6 +187,9 @@ class BuildResult:
     timings: list[dict] = field(default_factory=list)
     #: True when the report was left as it was (its inputs had not changed)
     unchanged: bool = False
+    #: the quick checks of the derivations (:mod:`reports.quick_checks`): {"total", "passed",
+    #: "failed": [registry key, ...]}
+    quick_checks: dict = field(default_factory=lambda: {"total": 0, "passed": 0, "failed": []})
 
     def to_dict(self) -> dict:
         return {
@@ -198,6 +205,7 @@ class BuildResult:
             "wall_time": round(self.wall_time, 3),
             "warnings": list(self.warnings),
             "unchanged": self.unchanged,
+            "quick_checks": copy.deepcopy(self.quick_checks),
             "timings": [dict(t) for t in self.timings],
         }
 
@@ -997,6 +1005,9 @@ def _build_into(tmp: Path, build: Path, *, specs, chosen, partial, claims, failu
             runs.append(StudyRun(key=f"{ch or '?'}/{name}", chapter=ch or "?", name=name,
                                  title=f"{name} (failed to import)", module=module,
                                  settings={}, error=f"import failed: {error}", traceback=tb))
+    # the derivations' quick checks, in this process (cached by the sources they belong to)
+    quick = quick_checks.results(Cache(build / "cache", read=fig_cache.read, warn=fig_cache.warn),
+                                 sources, versions)
     values = collect_values(runs)
     claim_entries = ledger.claim_entries(claims, values)
     declared = check_outputs(runs, {c.id for c in claims}, entries_all)
@@ -1013,11 +1024,13 @@ def _build_into(tmp: Path, build: Path, *, specs, chosen, partial, claims, failu
     summary = ledger.summary(doc)
     render.write_report(tmp, doc=doc, runs=runs, entries=entries, summary=summary,
                         chapters=chosen, claim_chapters={c.id: c.chapter for c in claims},
-                        svg=svg)
+                        svg=svg, quick_checks=quick)
     n_figures = sum(len((r.output or {}).get("figures", [])) for r in runs)
     files = keep_unchanged(tmp, build / REPORT)
     inputs = report_inputs(static, runs, [_entry_hash(r, cache) for r in runs])
-    write_manifest(tmp, inputs, files, {"summary": summary, "figures": n_figures})
+    quick_summary = quick_checks.summary(quick)
+    write_manifest(tmp, inputs, files, {"summary": summary, "figures": n_figures,
+                                        "quick_checks": quick_summary})
     _link_if_same(tmp / MANIFEST, build / REPORT / MANIFEST)
     return BuildResult(
         report_dir=build / REPORT, chapters=chosen, partial=partial, summary=summary,
@@ -1025,6 +1038,7 @@ def _build_into(tmp: Path, build: Path, *, specs, chosen, partial, claims, failu
         studies=len(runs), cache_hits=cache.hits, cache_misses=cache.misses,
         figure_cache_hits=fig_cache.hits,
         timings=provenance.timings(runs, provenance.read_timings(build)),
+        quick_checks=quick_summary,
     )
 
 
@@ -1243,7 +1257,8 @@ def reuse_report(build: Path, specs, cache: Cache, *, static: dict, sources: str
         report_dir=report, chapters=list(static["chapters"]), partial=static["partial"],
         summary=result["summary"],
         studies=len(runs), cache_hits=len(runs), figure_cache_hits=int(result.get("figures", 0)),
-        timings=provenance.timings(runs, provenance.read_timings(build)), unchanged=True)
+        timings=provenance.timings(runs, provenance.read_timings(build)), unchanged=True,
+        quick_checks=quick_checks.summary_of_manifest(result.get("quick_checks")))
 
 
 def keep_unchanged(tmp: Path, old: Path) -> dict[str, str]:

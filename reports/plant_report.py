@@ -70,6 +70,9 @@ from numeric.plant_analysis import _quiet as quiet
 from reports import ledger, pipeline, provenance, render
 from reports.study import decimate, jsonable, setting
 
+#: the public API (re-exported as ``reports.build_report``); the rest serves it and the CLI
+__all__ = ["build_report"]
+
 KIND = "plant"
 """``ledger.json`` ``kind`` of a plant report (a thesis report has none)."""
 STUDY = "plant"
@@ -146,7 +149,22 @@ def sbl_candidate(num, den, sbl: dict) -> tuple[dict | None, str]:
     The area centroid of the nominal SBL region's polygon (``sbl.nominal.regions``) that holds
     the design, else of the largest one, at the design's ``Kd``; if the exact Routh test
     (:func:`numeric.sbl.is_stabilising`) says the centroid does not stabilise (a region that is
-    not convex), the point moved halfway towards the design, repeatedly (at most 40 times)."""
+    not convex), the point moved halfway towards the design, repeatedly (at most 40 times).
+
+    Parameters
+    ----------
+    num, den : array_like
+        The nominal plant's coefficients, highest power first.
+    sbl : dict
+        The analysis's ``"sbl"`` section (regions of :mod:`numeric.sbl`, the design, ``kd``).
+
+    Returns
+    -------
+    candidate : dict or None
+        ``{"Kp", "Ki", "Kd"}``, or ``None``.
+    how : str
+        How it was chosen, or why there is none.
+    """
     from matplotlib.path import Path as MplPath
 
     from numeric.sbl import is_stabilising
@@ -178,7 +196,21 @@ def sbl_candidate(num, den, sbl: dict) -> tuple[dict | None, str]:
 
 def designs(pf, a: dict) -> tuple[list[dict], list[str]]:
     """The report's designs (see the module docstring): ``[{key, label, Kp, Ki, Kd, lam, note,
-    stable}]`` and notes on the designs that could not be made."""
+    stable}]`` and notes on the designs that could not be made.
+
+    Parameters
+    ----------
+    pf : numeric.plant.PlantFile
+        The plant file (:func:`numeric.plant.load`).
+    a : dict
+        The analysis JSON (:func:`numeric.plant_analysis.analyse`, through
+        :func:`reports.commands.plant.cached_analysis`).
+
+    Returns
+    -------
+    designs : list of dict
+    notes : list of str
+    """
     from numeric.qrawcp import design as qrawcp_design
     from numeric.sbl import is_stabilising
 
@@ -219,7 +251,19 @@ def _grid(pf, T_r) -> np.ndarray:
 
 
 def step_responses(pf, ds: list[dict]) -> dict:
-    """``{key: {t, y, u, specs, indices}}`` of every stabilising design (``None`` otherwise)."""
+    """``{key: {t, y, u, specs, indices}}`` of every stabilising design (``None`` otherwise).
+
+    Parameters
+    ----------
+    pf : numeric.plant.PlantFile
+        The plant file (:func:`numeric.plant.load`).
+    ds : list of dict
+        The designs (:func:`designs`).
+
+    Returns
+    -------
+    dict
+    """
     from numeric.indices import performance_indices
     from numeric.simulate import PID, closed_loop_tf, simulate
     from numeric.stepspecs import step_specs
@@ -256,6 +300,21 @@ def _finite(values) -> list:
 
 
 def step_figure(ds, responses) -> dict | None:
+    """The "Step responses" figure (output and controller output of each stabilising design),
+    or ``None`` when no design stabilises the plant.
+
+    Parameters
+    ----------
+    ds : list of dict
+        The designs (:func:`designs`).
+    responses : dict
+        The step responses (:func:`step_responses`).
+
+    Returns
+    -------
+    dict or None
+        The figure's data (:mod:`reports.figures`).
+    """
     shown = [(d, responses[d["key"]]) for d in ds if responses.get(d["key"])]
     if not shown:
         return None
@@ -289,6 +348,23 @@ def _region_series(regions, label, color) -> list[dict]:
 
 
 def sbl_figure(a: dict, ds: list[dict]) -> dict | None:
+    """The "SBL region" figure: the nominal plant's stable ``(Kp, Ki)`` region at the design's
+    ``Kd`` and the Kharitonov plants' common one, with the designs; ``None`` when the analysis
+    skipped the SBL.
+
+    Parameters
+    ----------
+    a : dict
+        The analysis JSON (:func:`numeric.plant_analysis.analyse`, through
+        :func:`reports.commands.plant.cached_analysis`).
+    ds : list of dict
+        The designs (:func:`designs`).
+
+    Returns
+    -------
+    dict or None
+        The figure's data.
+    """
     s = a["sbl"]
     if s.get("skipped"):
         return None
@@ -393,7 +469,21 @@ def _sweep_panel(name: str, b: dict, x, mr, lo: float, hi: float, *, zoom: bool)
 
 
 def routh_sweeps(pf, a: dict) -> tuple[list[dict], list[CrossCheck]]:
-    """One figure per bounded parameter and its check against the Routh intervals."""
+    """One figure per bounded parameter and its check against the Routh intervals.
+
+    Parameters
+    ----------
+    pf : numeric.plant.PlantFile
+        The plant file (:func:`numeric.plant.load`).
+    a : dict
+        The analysis JSON (:func:`numeric.plant_analysis.analyse`, through
+        :func:`reports.commands.plant.cached_analysis`).
+
+    Returns
+    -------
+    figures : list of dict
+    checks : list of numeric.plant_analysis.CrossCheck
+    """
     gains = (a["design"]["Kp"], a["design"]["Ki"], a["design"]["Kd"])
     figs, checks = [], []
     for i, (name, b) in enumerate(_in_file_order(a["bounds"], pf.analysis.bounds), start=1):
@@ -459,7 +549,23 @@ def _pole_magnitudes(a: dict) -> np.ndarray:
 
 
 def kharitonov_figures(pf, a: dict) -> tuple[list[dict], list[CrossCheck], list[dict]]:
-    """The value-set and box-check figures, the zero-exclusion check, and skipped figures."""
+    """The value-set and box-check figures, the zero-exclusion check, and skipped figures.
+
+    Parameters
+    ----------
+    pf : numeric.plant.PlantFile
+        The plant file (:func:`numeric.plant.load`).
+    a : dict
+        The analysis JSON (:func:`numeric.plant_analysis.analyse`, through
+        :func:`reports.commands.plant.cached_analysis`).
+
+    Returns
+    -------
+    figures : list of dict
+    checks : list of numeric.plant_analysis.CrossCheck
+    skipped : list of dict
+        ``{"id", "kind", "reason"}`` of each figure that could not be drawn.
+    """
     kh = a["kharitonov"]
     skipped = []
     if kh.get("skipped"):
@@ -556,7 +662,33 @@ def _bounded(y) -> bool:
 
 def guard_box_stable(num, den, c1: dict, c2: dict, n: int = 11) -> bool:
     """Every frozen-weight loop ``w1 C1 + w2 C2`` with the weights on an ``n x n`` grid of the
-    guard ``modified_clip`` stabilises the nominal plant (exact Routh test)."""
+    guard ``modified_clip`` stabilises the nominal plant (exact Routh test).
+
+    Parameters
+    ----------
+    num, den : array_like
+        The nominal plant's coefficients, highest power first.
+    c1, c2 : dict
+        The two candidates' gains ``{"Kp", "Ki", "Kd"}``.
+    n : int, optional
+        Grid points per weight.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    ``1/(s - 1)`` under ``Kp + Ki/s`` is stable for ``Kp > 1``, ``Ki > 0``; the weights range
+    over ``[0.25, 0.75]``:
+
+    >>> guard_box_stable([1.0], [1.0, -1.0], {"Kp": 0.5, "Ki": 0.1, "Kd": 0.0},
+    ...                  {"Kp": 4.0, "Ki": 1.0, "Kd": 0.0})
+    True
+    >>> guard_box_stable([1.0], [1.0, -1.0], {"Kp": 0.5, "Ki": 0.1, "Kd": 0.0},
+    ...                  {"Kp": 2.0, "Ki": 1.0, "Kd": 0.0})
+    False
+    """
     from numeric.sbl import is_stabilising
 
     lo, hi = _s("modified_clip")
@@ -570,7 +702,23 @@ def adaptive_run(pf, ds: list[dict]) -> tuple[dict | None, str, list[CrossCheck]
     the QRAWCP PID of the default options) against the fixed sum: ``(run, candidates text,
     checks)``; ``run`` is ``None`` with the reason as the text.  Runs: the fixed sum (alpha =
     0), the raw law (4.8)/(4.13) and the modified policy of Section 4.4 with a weight guard
-    (the readings of the thesis studies, :data:`SETTINGS`)."""
+    (the readings of the thesis studies, :data:`SETTINGS`).
+
+    Parameters
+    ----------
+    pf : numeric.plant.PlantFile
+        The plant file (:func:`numeric.plant.load`).
+    ds : list of dict
+        The designs (:func:`designs`).
+
+    Returns
+    -------
+    run : dict or None
+        ``{"t", "runs", "candidates", "dt", "guard_stable"}``.
+    text : str
+        The candidates, or why there is no run.
+    checks : list of numeric.plant_analysis.CrossCheck
+    """
     from numeric.adaptive import simulate_adaptive
     from numeric.indices import performance_indices
     from numeric.sbl import is_stabilising
@@ -631,6 +779,19 @@ def adaptive_run(pf, ds: list[dict]) -> tuple[dict | None, str, list[CrossCheck]
 
 
 def adaptive_figure(run: dict | None) -> dict | None:
+    """The "Adaptive run" figure (outputs and weights of the runs of :func:`adaptive_run`), or
+    ``None`` without a run.
+
+    Parameters
+    ----------
+    run : dict or None
+        The run of :func:`adaptive_run`.
+
+    Returns
+    -------
+    dict or None
+        The figure's data.
+    """
     if run is None:
         return None
     t = run["t"]
@@ -678,6 +839,28 @@ def _in_file_order(section: dict, names) -> list[tuple[str, dict]]:
 
 
 def tables(pf, a: dict, ds: list[dict], responses: dict, run: dict | None) -> list[dict]:
+    """The report's tables of :data:`TABLES` except "Cross-checks" (:func:`checks_table`); a
+    table without rows is left out.
+
+    Parameters
+    ----------
+    pf : numeric.plant.PlantFile
+        The plant file (:func:`numeric.plant.load`).
+    a : dict
+        The analysis JSON (:func:`numeric.plant_analysis.analyse`, through
+        :func:`reports.commands.plant.cached_analysis`).
+    ds : list of dict
+        The designs (:func:`designs`).
+    responses : dict
+        The step responses (:func:`step_responses`).
+    run : dict or None
+        The adaptive run (:func:`adaptive_run`).
+
+    Returns
+    -------
+    list of dict
+        ``{"id", "title", "columns", "rows", "notes"}`` each (:mod:`reports.render`).
+    """
     p = a["plant"]
     out = [{"id": "Parameters", "title": f"Parameters of {p['name']}",
             "columns": ["Parameter", "Nominal", "Lower", "Upper", "Uncertain"],
@@ -747,6 +930,24 @@ def tables(pf, a: dict, ds: list[dict], responses: dict, run: dict | None) -> li
 
 
 def checks_table(entries: list[dict]) -> dict:
+    """The "Cross-checks" table: one row per ledger entry.
+
+    Parameters
+    ----------
+    entries : list of dict
+        The ledger entries (:func:`entry`).
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> e = entry({"id": "report/sbl/candidate", "numeric": True, "symbolic": False,
+    ...            "tolerance": "exact verdicts", "agree": False, "note": "..."}, "plant report")
+    >>> checks_table([e])["rows"]
+    [['report/sbl/candidate', 'differs-undiagnosed', 'exact verdicts', '...']]
+    """
     return {"id": "Cross-checks", "title": "Cross-checks (the ledger)",
             "columns": ["Check", "Status", "Tolerance", "What"],
             "rows": [[e["id"], e["status"], e["tolerance"], e["note"]] for e in entries],
@@ -767,7 +968,29 @@ def _artifact_of(check_id: str) -> str:
 def entry(check: dict, study: str, settings: dict | None = None) -> dict:
     """The ledger entry of one cross-check (:class:`numeric.plant_analysis.CrossCheck` JSON):
     the thesis ledger's keys (:func:`reports.ledger.assess`) with ``printed`` ``null`` and the
-    independent computation's value as ``expected``."""
+    independent computation's value as ``expected``.
+
+    Parameters
+    ----------
+    check : dict
+        The cross-check's JSON (``id``, ``numeric``, ``symbolic``, ``tolerance``, ``agree``,
+        ``note``).
+    study : str
+        What made the check (``"plant analyse"``, ``"plant report"``).
+    settings : dict or None, optional
+        The settings the check depends on.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> e = entry({"id": "report/sbl/candidate", "numeric": True, "symbolic": True,
+    ...            "tolerance": "exact verdicts", "agree": True, "note": ""}, "plant report")
+    >>> e["status"], e["artifact"], e["printed"], e["basis"]
+    ('reproduced', 'SBL region', None, 'computed')
+    """
     status = "reproduced" if check["agree"] else "differs-undiagnosed"
     artifact = "Adaptive run" if check["id"].startswith("report/adaptive") else \
         _artifact_of(check["id"])
@@ -813,7 +1036,22 @@ def _replaceable(report: Path) -> None:
 
 def compute(pf, a: dict) -> dict:
     """Designs, figures, tables and the report's own checks for the plant file ``pf`` and its
-    analysis JSON ``a`` (see the module docstring)."""
+    analysis JSON ``a`` (see the module docstring).
+
+    Parameters
+    ----------
+    pf : numeric.plant.PlantFile
+        The plant file (:func:`numeric.plant.load`).
+    a : dict
+        The analysis JSON (:func:`numeric.plant_analysis.analyse`, through
+        :func:`reports.commands.plant.cached_analysis`).
+
+    Returns
+    -------
+    dict
+        ``designs``, ``design_notes``, ``responses``, ``figures``, ``skipped``, ``checks``,
+        ``tables``, ``run``, ``run_text``.
+    """
     ds, notes = designs(pf, a)
     responses = step_responses(pf, ds)
     figs, skipped, checks = [], [], []
@@ -877,7 +1115,24 @@ def _provenance(path: str, data: bytes, pf) -> dict:
 
 def build_report(path: str | Path, out: str | Path, *, use_cache: bool = True) -> dict:
     """Write the report of the plant file at ``path`` into ``<out>/report`` (see the module
-    docstring) and return its summary (the ``--json`` object of ``pidkit plant report``)."""
+    docstring) and return its summary (the ``--json`` object of ``pidkit plant report``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The plant file.
+    out : str or Path
+        The output folder (the report goes to ``<out>/report``, the figure cache to
+        ``<out>/cache``).
+    use_cache : bool, optional
+        Read the cached analysis and figures (``False``: recompute them).
+
+    Returns
+    -------
+    dict
+        The summary: ``report``, ``plant``, ``cross_checks``, ``differs``, ``figures``,
+        ``tables``, ``skipped``, ``files``, ``wall_time``, ...
+    """
     from numeric.plant import load, read_bytes
 
     t0 = time.perf_counter()

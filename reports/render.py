@@ -496,17 +496,20 @@ def write_pages(dest: Path, **views) -> None:
 
 def write_report(dest: Path, *, doc: dict, runs, entries: list[Entry], summary: dict,
                  chapters: list[str], claim_chapters: dict[str, str],
-                 svg: Callable[[dict], str]) -> None:
+                 svg: Callable[[dict], str], quick_checks: dict | None = None) -> None:
     """Write the whole report into ``dest`` (an empty temporary folder; see the pipeline).
 
     ``runs``: the studies run (:class:`reports.pipeline.StudyRun`); ``entries``: the catalogue
     entries of the built chapters; ``claim_chapters``: claim id -> chapter; ``svg``: figure dict
-    -> SVG text (the pipeline's cached :func:`reports.figures.render_svg`).
+    -> SVG text (the pipeline's cached :func:`reports.figures.render_svg`); ``quick_checks``:
+    the build's quick-check result (:func:`reports.quick_checks.results`), for the derivations
+    page.
     """
     dest = Path(dest)
     claims_by_id = {c["id"]: c for c in doc["claims"]}
     tables = write_tables(dest, runs, claims_by_id)
     figures = write_figures(dest, runs, svg)
     write_pages(dest, doc=doc, runs=runs, entries=entries, summary=summary, chapters=chapters,
-                claim_chapters=claim_chapters, tables=tables, figures=figures)
+                claim_chapters=claim_chapters, tables=tables, figures=figures,
+                quick_checks=quick_checks)
     write_text(dest / "ledger.json", dumps(doc))

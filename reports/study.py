@@ -9,22 +9,29 @@ Settings are ``{name: {"value": ..., "reason": "one line"}}``: everything the re
 that the thesis does not state, or states wrongly.  They are part of the cache key and are copied
 into the ledger for every claim the study produces.
 
-Registration::
+A registered study receives its settings as a :class:`Settings` (``s.horizon`` or
+``s["horizon"]`` is the value; ``s.pick("horizon")`` the records a claim used, for the ledger),
+whether the caller passes a ``Settings`` or the plain dict of records.  Registration::
 
     SETTINGS = {"horizon": setting(20.0, "the horizon is not printed; responses settle by 10 s")}
 
     @study("ch3", "examples", title="3.3 Illustrative examples", settings=SETTINGS)
-    def illustrative_examples(settings):
+    def illustrative_examples(s: Settings):
         out = StudyOutput()
-        out.value("T3.1/ex1/proposed/ref/ISE", ise, settings=["horizon"])
+        out.value("T3.1/ex1/proposed/ref/ISE", ise(s.horizon), settings=s.pick("horizon"))
         ...
         return out
+
+The shared helpers of the studies (figure series and panels, the divergence rule of the
+indices, claim-id tables) are in :mod:`reports.kit`.
 """
 
 from __future__ import annotations
 
+import functools
+import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -46,6 +53,74 @@ ARTIFACT_STATUSES = (
 def setting(value: Any, reason: str) -> dict:
     """One recorded setting with its one-line reason."""
     return {"value": value, "reason": reason}
+
+
+class Settings(Mapping):
+    """The recorded settings of a study, read by name: ``s.horizon`` / ``s["horizon"]`` is the
+    value of the record ``{"value": ..., "reason": ...}``; ``s.pick(*names)`` the records a claim
+    used (:meth:`StudyOutput.value`'s ``settings``: the ledger copies them).  As a mapping it is
+    name -> value (``dict(s)``).  The records are not copied: the recorded settings stay the
+    dict the study registered (the cache key and the ledger depend on it)."""
+
+    __slots__ = ("_records",)
+
+    def __init__(self, records: Mapping[str, dict]):
+        for name, rec in records.items():
+            if not isinstance(rec, Mapping) or "value" not in rec:
+                raise ValueError(f"setting {name!r} is not a record {{'value', 'reason'}}")
+            if hasattr(Settings, name):
+                raise ValueError(f"setting {name!r} shadows Settings.{name}")
+        object.__setattr__(self, "_records", records)
+
+    @classmethod
+    def of(cls, settings: Settings | Mapping[str, dict]) -> Settings:
+        """``settings`` itself when it is a :class:`Settings`, else its records wrapped."""
+        return settings if isinstance(settings, Settings) else cls(settings)
+
+    def __getitem__(self, name: str) -> Any:
+        return self._records[name]["value"]
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self._records[name]["value"]
+        except KeyError:
+            raise AttributeError(f"no setting {name!r}") from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError("Settings are read-only (change the records before the run)")
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._records)
+
+    def __len__(self) -> int:
+        return len(self._records)
+
+    def __repr__(self) -> str:
+        return f"Settings({dict(self)!r})"
+
+    def __reduce__(self):
+        return (Settings, (self._records,))
+
+    @property
+    def records(self) -> Mapping[str, dict]:
+        """All records ``{name: {"value", "reason"}}`` (as registered)."""
+        return self._records
+
+    def key(self) -> str:
+        """The records as JSON text with sorted keys: a hashable cache key of the settings
+        (:meth:`from_key` reads it back)."""
+        return json.dumps(self._records, sort_keys=True)
+
+    @classmethod
+    def from_key(cls, key: str) -> Settings:
+        """The :class:`Settings` of a :meth:`key`."""
+        return cls(json.loads(key))
+
+    def pick(self, *names: str) -> dict:
+        """The records of ``names``, in that order: the settings a claim used."""
+        return {n: self._records[n] for n in names}
 
 
 def jsonable(x: Any) -> Any:
@@ -111,8 +186,9 @@ class StudyOutput:
         note: str = "",
         basis: str | None = None,
         basis_note: str = "",
-    ) -> None:
-        """Record the regenerated (and, where the printed formula is wrong, corrected) value.
+    ) -> dict:
+        """Record the regenerated (and, where the printed formula is wrong, corrected) value;
+        return the table cell that shows it, ``{"claim": claim_id}`` (the id typed once).
 
         ``basis`` (optional): what the study knows an agreement would mean, one of
         :data:`reports.claims.BASES` (``input`` for an echo of the data the computation uses,
@@ -132,6 +208,7 @@ class StudyOutput:
             "basis": basis,
             "basis_note": basis_note,
         }
+        return {"claim": claim_id}
 
     def table(self, table_id: str, title: str, columns: list[str], rows: list[list],
               notes: str = ""):
@@ -187,23 +264,25 @@ class StudySpec:
 
 
 def study(chapter: str, name: str, *, title: str, settings: dict | None = None):
-    """Register a pure study function for ``chapter`` (``ch2``, ``ch3``, ...)."""
+    """Register a pure study function for ``chapter`` (``ch2``, ``ch3``, ...).
+
+    The registered (and returned) function takes the settings as a :class:`Settings` or as
+    the plain dict of records and calls ``func`` with a :class:`Settings`."""
 
     def deco(func):
-        spec = StudySpec(chapter, name, title, func, dict(settings or {}), func.__module__)
+        @functools.wraps(func)
+        def run(s: Settings | Mapping[str, dict]) -> StudyOutput:
+            return func(Settings.of(s))
+
+        spec = StudySpec(chapter, name, title, run, dict(settings or {}), func.__module__)
         specs = REGISTRY.setdefault(chapter, [])
         if any(s.name == name for s in specs):
             raise ValueError(f"study {chapter}/{name} registered twice")
         specs.append(spec)
-        func.spec = spec
-        return func
+        run.spec = spec
+        return run
 
     return deco
-
-
-def pick(settings: dict, *names: str) -> dict:
-    """The subset of ``settings`` a claim used (for the ledger's per-claim ``settings``)."""
-    return {n: settings[n] for n in names}
 
 
 def decimate(x, y, n: int = 1500) -> tuple[list, list]:

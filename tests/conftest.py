@@ -23,8 +23,7 @@ writes is shared between workers.
   ``xdist_group`` to one worker), so the fixture is computed once
   (:func:`pytest_collection_modifyitems`), first that applies: the test's own
   ``@pytest.mark.xdist_group`` (``tests/test_report.py`` names one group per build, so its four
-  builds spread over the workers); :data:`SHARED_GROUPS` (a test that shares an in-process
-  study cache with a build); ``browser`` for every test of a module that drives Chromium (the
+  builds spread over the workers); ``browser`` for every test of a module that drives Chromium (the
   GUI, the ledger page: one Chromium at a time on two cores, not one per worker); else
   ``module:<file>`` for a test that uses a module- or class-scoped fixture of its own module
   (a study run is not repeated on every worker).  The rest are spread one by one.
@@ -32,7 +31,10 @@ writes is shared between workers.
   their files.
 - Nothing races: a module fixture that builds a report or runs a study writes only into its
   worker's ``tmp_path_factory`` folder (per worker under xdist), and the groups above make
-  each such fixture run on one worker only.
+  each such fixture run on one worker only.  The one thing shared between workers is
+  :func:`thesis_cache`, the cache of one cold build of the whole report, written once under a
+  file lock and then only read (each building fixture works on its own copy:
+  :func:`seeded_build`).
 """
 
 from __future__ import annotations
@@ -109,13 +111,6 @@ def pytest_unconfigure(config):
     while _WORKER_DIR:
         shutil.rmtree(_WORKER_DIR.pop(), ignore_errors=True)
 
-
-#: tests that share an in-process cache with a report build and so run on its worker:
-#: ``reports.studies.ch5_modified.runs`` is cached on the settings, and the Chapter 5 build
-#: (``tests/test_report.py``, ``--jobs 1``: in-process) runs the study with the same settings.
-SHARED_GROUPS = {
-    "tests/test_ch5_modified.py::test_t517_diagnoses_agree_with_the_ensemble": "report-built_ch5",
-}
 
 #: left out by ``make test-fast`` (``-m "not slow"``): each took >= 10 s, or its module's
 #: fixtures did (a study run), in a serial run on two busy cores (2026-12-21, load 6-15).
@@ -218,9 +213,7 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.slow)
         if item.get_closest_marker("xdist_group") is not None:
             continue
-        if item.nodeid in SHARED_GROUPS:
-            item.add_marker(pytest.mark.xdist_group(SHARED_GROUPS[item.nodeid]))
-        elif module in browsers:
+        if module in browsers:
             item.add_marker(pytest.mark.xdist_group("browser"))
         elif _own_module_fixture(item, module):
             item.add_marker(pytest.mark.xdist_group(f"module:{module}"))
@@ -237,6 +230,76 @@ def _project_dirs(folder: Path, claims: dict[str, str]) -> tuple[Path, Path]:
     (root / "derive").mkdir(parents=True)
     (root / "derive" / "a.py").write_text("x = 1\n", encoding="utf-8")
     return claims_dir, root
+
+
+def shared_tmp(tmp_path_factory) -> Path:
+    """A folder shared by every worker of this test run (the parent of the workers' base
+    folders under pytest-xdist; the base folder of a serial run)."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
+@_fixture(scope="session")
+def thesis_cache(tmp_path_factory) -> Path:
+    """The study and figure cache of ONE cold build of the whole thesis report per test run.
+
+    Made by the first worker that needs it (``pipeline.build(jobs=None)``: both cores), under an
+    exclusive lock on a file in :func:`shared_tmp`; the other workers wait for it and reuse it.
+    The tests that build chapters of the real report (:func:`seeded_build`) start from a copy,
+    so each study is computed once per run instead of once per building fixture.  What they
+    assert is unchanged: the cache is keyed by content (sources, settings, library versions), a
+    warm build writes the same bytes as a cold one
+    (``tests/test_report.py::test_cached_and_uncached_builds_are_byte_identical`` keeps the
+    uncached path), and the cold build's own result is checked here (no study crashed)."""
+    import fcntl
+
+    from reports import pipeline
+
+    shared = shared_tmp(tmp_path_factory)
+    folder = shared / "thesis-build"
+    with open(shared / "thesis-build.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file is closed
+        done = folder / "complete"
+        if not done.exists():
+            shutil.rmtree(folder, ignore_errors=True)
+            result = pipeline.build(out=folder, jobs=None, use_cache=False)
+            assert result.crashed == [], result.crashed
+            done.write_text("the cold build of every chapter finished\n", encoding="utf-8")
+    return folder / "cache"
+
+
+def seed_cache(cache: Path, out: Path) -> Path:
+    """Give the build folder ``out`` its own copy of :func:`thesis_cache` (hard links: the
+    cache replaces entries atomically, never writes into one) and return ``out``."""
+    target = out / "cache"
+    target.mkdir(parents=True, exist_ok=True)
+    for entry in cache.iterdir():
+        if entry.is_file():
+            try:
+                os.link(entry, target / entry.name)
+            except OSError:
+                shutil.copy2(entry, target / entry.name)
+    return out
+
+
+@_fixture(scope="session")
+def seed_thesis_cache(thesis_cache):
+    """``seed_thesis_cache(out) -> out``: :func:`seed_cache` from :func:`thesis_cache` (for a
+    test that builds through the command line)."""
+    return lambda out: seed_cache(thesis_cache, Path(out))
+
+
+@_fixture(scope="session")
+def seeded_build(thesis_cache):
+    """``seeded_build(out, **kw)``: :func:`reports.pipeline.build` of the real report into
+    ``out``, its cache seeded from :func:`thesis_cache` (the studies and figures are not
+    recomputed; the pages, tables and ledger are written as by any build)."""
+    from reports import pipeline
+
+    def build(out: Path, **kw):
+        return pipeline.build(out=seed_cache(thesis_cache, Path(out)), **kw)
+
+    return build
 
 
 @_fixture(scope="session")

@@ -117,7 +117,8 @@ def test_generated_code_and_cache_go_under_the_build_folder(project, jobs, start
         assert not p.resolve().is_relative_to(REPO)
     assert sorted(q.name.split("-")[0] for q in (out / "gen").glob("*.py")) == [
         "outtest_a", "outtest_b"]
-    assert len(list((out / "cache").glob("*.json"))) == 2
+    # the two studies and the derivations' quick checks (reports/quick_checks.py)
+    assert len(list((out / "cache").glob("*.json"))) == 3
     assert codegen.gen_dir() == codegen.default_gen_dir()  # the build's folder does not leak
 
 

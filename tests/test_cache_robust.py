@@ -336,10 +336,16 @@ def test_no_cache_still_checks_nothing_and_overwrites(built, capsys):
 
 def test_oversized_entry_is_absent(built, capsys, monkeypatch):
     project, before, keys = built
-    size = (project["out"] / "cache" / f"{keys['ch7/a']}.json").stat().st_size
+    cache = project["out"] / "cache"
+    size = (cache / f"{keys['ch7/a']}.json").stat().st_size
     monkeypatch.setattr(cache_mod, "MAX_ENTRY_BYTES", size - 1)
-    result, lines = rebuild(project, capsys, 1)  # a's entry: too large to read and to store
-    assert keys["ch7/a"] in lines[0] and f"larger than {size - 1} bytes" in lines[0]
+    # a's entry is too large to read and to store, and so is every entry at least as large
+    # (the quick checks' result is): one warning each
+    larger = sorted(p.stem for p in cache.glob("*.json") if p.stat().st_size >= size)
+    result, lines = rebuild(project, capsys, len(larger))
+    assert keys["ch7/a"] in larger
+    for key, line in zip(larger, sorted(lines), strict=True):
+        assert key in line and f"larger than {size - 1} bytes" in line
     assert tree(project["out"] / "report") == before
 
 
@@ -400,3 +406,46 @@ def test_every_real_study_shape_passes(project):
     out.section("S", "<p>x</p>")
     payload = json.loads(canonical_json(out.to_dict()))
     assert pipeline.payload_problem(payload) is None
+
+
+def _reports_imports(path: Path) -> set[str]:
+    """The ``reports`` modules ``path`` imports (any depth in the file, also inside functions)."""
+    import ast
+
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            if node.module == "reports":
+                found.update(f"reports.{a.name}" for a in node.names)
+            elif node.module.startswith("reports."):
+                found.add(node.module)
+        elif isinstance(node, ast.Import):
+            found.update(a.name for a in node.names if a.name.startswith("reports."))
+    return found
+
+
+def test_every_reports_module_a_study_runs_enters_the_study_key():
+    """A study's result depends on the code it runs: every ``reports`` module that the studies
+    import, directly or through another, is one of :func:`reports.cache.source_files` (else an
+    edit to it would leave stale results in the cache)."""
+    root = cache_mod.ROOT
+    keyed = {p.relative_to(root).with_suffix("").as_posix().replace("/", ".")
+             for p in cache_mod.source_files(root) if p.suffix == ".py"}
+    todo = [p for p in (root / "reports" / "studies").glob("*.py")]
+    seen: set[str] = set()
+    while todo:
+        for name in _reports_imports(todo.pop()):
+            if name in seen or name == "reports.studies":
+                continue
+            seen.add(name)
+            file = root / (name.replace(".", "/") + ".py")
+            if file.is_file():
+                todo.append(file)
+    assert seen, "no reports import found: the scan is broken"
+    assert sorted(seen - keyed) == []
+
+
+def test_thesis_input_tables_enter_the_study_key():
+    names = {p.relative_to(cache_mod.ROOT).as_posix()
+             for p in cache_mod.source_files(cache_mod.ROOT)}
+    assert "derive/data/inputs.toml" in names

@@ -19,6 +19,7 @@ from reports import content
 from reports.claims import load_file
 from reports.ledger import assess
 from reports.studies import ch3_solar as cs
+from reports.study import decimate
 
 CLAIMS = Path(cs.__file__).resolve().parents[1] / "claims" / "ch3.toml"
 SOLAR_PREFIXES = ("S3.4/", "T3.2/", "T3.3/", "T3.4/", "T3.5/", "T3.6/", "T3.7/")
@@ -224,7 +225,7 @@ def test_decimate_bounds_points_and_keeps_extremes():
     x = np.linspace(0, 5, 50001)
     y = np.sin(x)
     y[12345] = 40.0  # a one-sample spike
-    xs, ys = cs.decimate(x, y)
+    xs, ys = decimate(x, y)
     assert len(xs) <= cs.MAX_POINTS and len(xs) == len(ys)
     assert max(ys) == 40.0 and min(ys) == pytest.approx(y.min())
     assert xs[0] == 0.0 and xs[-1] == 5.0 and np.all(np.diff(xs) > 0)

@@ -69,7 +69,7 @@ def test_sbl_points_are_stabilising():
 
 def test_zn_ultimate_gain_is_the_stability_limit():
     # Ku, wu of the servo: s (a3 s^2 + a2 s + a1) + b0 Ku has roots +-j wu (rel 1e-6)
-    c = ch4._candidates("ex2", ch4._freeze(ch4.SETTINGS))
+    c = ch4._candidates("ex2", ch4.Settings(ch4.SETTINGS).key())
     ku, tu = c["_Ku"], c["_Tu"]
     a3, a2, a1, _ = ch4.EX2_DEN
     roots = np.roots([a3, a2, a1, ch4.EX2_NUM[0] * ku])
@@ -132,7 +132,7 @@ Y_MAX = 2.0
 
 def _plant_pids(ex):
     s = {k: v["value"] for k, v in ch4.SETTINGS.items()}
-    cands = ch4._candidates(ex, ch4._freeze(ch4.SETTINGS))
+    cands = ch4._candidates(ex, ch4.Settings(ch4.SETTINGS).key())
     plant = (ch4.EX1_NUM, ch4.EX1_DEN) if ex == "ex1" else (ch4.EX2_NUM, ch4.EX2_DEN)
     names = [n for n in ch4.EX[ex]["rows"] if n != "proposed"]
     pids = [ch4._pid(cands[n], s[f"{ex}_N"]) for n in names]

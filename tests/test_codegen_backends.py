@@ -97,15 +97,15 @@ def test_unknown_backend_is_refused():
 
 
 def test_the_pendulum_accelerations_equal_lambdify():
-    """The two call sites of the nonlinear loops (numeric/pendulum_loop.py)."""
+    """The scalar accelerations of the nonlinear loop (numeric/pendulum_loop.py)."""
     from derive.models import cips as dcips
-    from numeric import pendulum_loop as pl
+    from numeric.models import cips as mcips
 
     S = dcips.symbols()
     G = dcips.grouped_equations_of_motion()
     args = (S.xd, S.th, S.thd, S.F, S.sigma, S.kappa, S.Mt, S.g, S.b, S.d)
     reference = sympy.lambdify(args, (G.xdd, G.thdd), modules="math", cse=True)
-    f = pl._cips_rhs_fn()
+    f = mcips.accelerations_fn("math")
     rng = np.random.default_rng(7)
     for _ in range(200):
         x = [float(v) for v in rng.normal(size=len(args))]

@@ -25,7 +25,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from reports import claims as claims_mod
-from reports import ledger, ledger_page, pipeline, render
+from reports import ledger, ledger_page, render
 from reports.anchors import (
     PREFIX,
     check_unique,
@@ -326,9 +326,9 @@ def test_page_and_data_files(tmp_path):
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
+def report(tmp_path_factory, seeded_build):
     out = tmp_path_factory.mktemp("ledger-report")
-    result = pipeline.build(chapters=["ch2"], out=out)
+    result = seeded_build(out, chapters=["ch2"])
     assert result.summary["n_claims"] > 20
     return out / "report"
 

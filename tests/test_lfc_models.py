@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 from derive.errors import InputError
 from derive.models import lfc as dlfc
 from numeric import lfc
+from numeric.models import lfc as mlfc
 from numeric.simulate import PID
 
 PROPOSED = PID(6.5208, 8.7649, 3.1385)  # Section 6.4.1.1 gains (inputs here, not results)
@@ -322,3 +323,484 @@ def test_batch_broadcast_equals_one_by_one():
                                gdb={"model": "backlash", "width": 0.0006})
         assert np.array_equal(one.df[0], both.df[b])
         assert np.array_equal(one.u[0], both.u[b])
+
+
+# ----------------------------------------------- generated matrices vs the former hand assembly
+# numeric.lfc._assemble / numeric.adaptive.lfc_state_space built these matrices by hand before
+# they were generated from derive.models.lfc (loop_state_space, plant_state_space) through
+# derive.codegen (numeric.models.lfc).  That hand code is kept here verbatim as the independent
+# reference.  Tolerance: both evaluate the same sums of two to four products/quotients of the
+# parameters in a different order, so entries agree to a few ulps; GEN_RTOL = 1e-13 relative
+# to the largest entry of the matrix (measured on the thesis cases of the loop: <= 2.8e-16; the
+# plant of numeric.adaptive is generated without CSE and is bit-identical).
+GEN_RTOL = 1e-13
+
+class _Lin:
+    """A linear expression ``cx . x + cw . w`` over the states and the inputs of the loop."""
+
+    __slots__ = ("x", "w")
+
+    def __init__(self, n, nw):
+        self.x = np.zeros(n)
+        self.w = np.zeros(nw)
+
+    def __add__(self, o):
+        r = _Lin(0, 0)
+        r.x, r.w = self.x + o.x, self.w + o.w
+        return r
+
+    def __sub__(self, o):
+        r = _Lin(0, 0)
+        r.x, r.w = self.x - o.x, self.w - o.w
+        return r
+
+    def __mul__(self, k):
+        r = _Lin(0, 0)
+        r.x, r.w = self.x * k, self.w * k
+        return r
+
+    __rmul__ = __mul__
+
+
+
+def _hand_assemble(S, model, mp, pids, grc, gdb):
+    """Matrices of one case: the base (all modes 0) ``A [n, n]``, ``Bw [n, nw]``, the per-area
+    rows a mode changes (``rows``: turbine row ``t``, integrator row ``z``, the turbine
+    derivative with the backlash engaged upwards/downwards), the block input rows ``Q`` and the
+    governor-output rate rows ``Qdot`` (backlash direction), and the output rows (with the error
+    rows ``e`` for the integrator clamp)."""
+    n, nw = S.n, S.nw
+    areas = mp.areas if isinstance(mp, lfc.MultiArea) else (mp,)
+    Tm = mp.tie_matrix() if isinstance(mp, lfc.MultiArea) else np.zeros((1, 1))
+
+    def X(k):
+        e = _Lin(n, nw)
+        e.x[k] = 1.0
+        return e
+
+    def W(k):
+        e = _Lin(n, nw)
+        e.w[k] = 1.0
+        return e
+
+    zero = _Lin(n, nw)
+    deriv = [dict() for _ in areas]  # state name -> expression (mode independent)
+    q_rows = [None] * S.nq
+    rows = []  # per area: what the modes change
+    qdot_rows = [None] * S.nq
+    out = {"df": [], "ptie": [], "ace": [], "u": [], "e": []}
+    df = [X(S.st[i]["f"]) for i in range(len(areas))]
+    ptie = [X(S.st[i]["p"]) if S.multi else zero for i in range(len(areas))]
+    ptie_dot = []
+    for i in range(len(areas)):
+        acc = zero
+        for j in range(len(areas)):
+            if Tm[i, j]:
+                acc = acc + 2.0 * math.pi * Tm[i, j] * (df[i] - df[j])
+        ptie_dot.append(acc)
+    for i, a in enumerate(areas):
+        st = S.st[i]
+        pid = pids[i]
+        # turbine output P_T and generated power P_G
+        if "r" in st:
+            P_T = a.c * X(st["t"]) + (1.0 - a.c) * X(st["r"])
+        else:
+            P_T = X(st["t"])
+        gov_rl = (i, "grc_rl") in S.bidx and grc["where"] == "governor"
+        if (i, "grc_rl") in S.bidx and not gov_rl:
+            j = S.bidx[(i, "grc_rl")]
+            q_rows[j] = P_T
+            P_G = W(j)
+        else:
+            P_G = P_T
+        P_d = W(S.load0 + i)
+        Kp_sys, Tp = a.K_P, a.T_P
+        df_dot = (Kp_sys * (P_G - P_d - ptie[i]) - df[i]) * (1.0 / Tp)
+        if S.multi:
+            ace = a.B * df[i] + ptie[i]
+            ace_dot = a.B * df_dot + ptie_dot[i]
+        else:
+            ace, ace_dot = df[i], df_dot
+        e, e_dot = ace * -1.0, ace_dot * -1.0
+        # PID
+        u = pid.Kp * e + pid.Ki * X(st["z"])
+        if "d" in st and pid.Kd != 0.0:
+            Nf = pid.N
+            u = u + pid.Kd * Nf * (e - Nf * X(st["d"]))
+            deriv[i]["d"] = e - Nf * X(st["d"])
+        else:
+            u = u + pid.Kd * e_dot
+            if "d" in st:
+                deriv[i]["d"] = zero
+        deriv[i]["z"] = e
+        v = u - df[i] * (1.0 / a.R)
+        # governor (+ describing-function GDB)
+        g = X(st["g"])
+        deriv[i]["g"] = (v - g) * (1.0 / a.T_G)
+        if gdb is not None and gdb["model"] == "describing":
+            kk = gdb["N2"] / gdb["omega0"]
+            y_g = (kk / a.T_G) * v + (gdb["N1"] - kk / a.T_G) * g
+        else:
+            y_g = g
+        if gov_rl:  # literal rate limiter on the valve position
+            j = S.bidx[(i, "grc_rl")]
+            q_rows[j] = y_g
+            y_g = W(j)
+        xt = X(st["t"])
+        gov_lim = grc is not None and grc["where"] == "governor"
+        info = {"t": st["t"], "z": st["z"], "one": S.one,
+                "lim": st["g"] if gov_lim else st["t"]}
+        if (i, "backlash") in S.bidx:
+            j = S.bidx[(i, "backlash")]
+            q_rows[j] = y_g
+            # direction of the valve: the governor state's rate (a held limiter output: none)
+            qdot_rows[j] = None if gov_rl else deriv[i]["g"]
+            G_out = W(j)
+            h = 0.5 * gdb["width"]
+            info["up"] = (y_g - h * W(S.one) - xt) * (1.0 / a.T_T)
+            info["down"] = (y_g + h * W(S.one) - xt) * (1.0 / a.T_T)
+        else:
+            G_out = y_g
+        lin_t = (G_out - xt) * (1.0 / a.T_T)
+        if (i, "grc_aw") in S.bidx:
+            q_rows[S.bidx[(i, "grc_aw")]] = deriv[i]["g"] if gov_lim else lin_t
+        deriv[i]["t"] = lin_t
+        rows.append(info)
+        if "r" in st:
+            deriv[i]["r"] = (xt - X(st["r"])) * (1.0 / a.T_R)
+        deriv[i]["f"] = df_dot
+        if S.multi:
+            deriv[i]["p"] = ptie_dot[i]
+        out["df"].append(df[i])
+        out["ptie"].append(ptie[i])
+        out["ace"].append(ace)
+        out["u"].append(u)
+        out["e"].append(e)
+    # check the evaluation order of the blocks (block j may use outputs of blocks < j only)
+    for j, q in enumerate(q_rows):
+        if np.any(q.w[j:S.nq] != 0.0):
+            raise AssertionError("nonlinear block depends on itself or a later block")
+    A = np.zeros((n, n))
+    Bw = np.zeros((n, nw))
+    for i in range(len(areas)):
+        for name, expr in deriv[i].items():
+            A[S.st[i][name]] = expr.x
+            Bw[S.st[i][name]] = expr.w
+    Q = (np.array([q.x for q in q_rows]).reshape(S.nq, n),
+         np.array([q.w for q in q_rows]).reshape(S.nq, nw))
+    zrow = _Lin(n, nw)
+    Qd = (np.array([(q or zrow).x for q in qdot_rows]).reshape(S.nq, n),
+          np.array([(q or zrow).w for q in qdot_rows]).reshape(S.nq, nw))
+    O = {k: (np.array([e.x for e in v]), np.array([e.w for e in v])) for k, v in out.items()}
+    return (A, Bw, rows), Q, Qd, O
+
+
+
+def _hand_plant_state_space(params) -> dict:
+    """The linear LFC plant of :mod:`numeric.lfc` with the control inputs open: for a
+    :class:`numeric.lfc.MultiArea` (or one :class:`numeric.lfc.AreaParams`) per area i
+
+    ``Δf_i' = (K_P,i (ΔP_G,i - ΔP_d,i - ΔP_tie,i) - Δf_i)/T_P,i``, turbine ``x_T' = (X_G -
+    x_T)/T_T`` (reheat: ``x_R' = (x_T - x_R)/T_R``, ``ΔP_G = c x_T + (1 - c) x_R``), governor
+    ``X_G' = (U_i - Δf_i/R_i - X_G)/T_G``, tie line ``ΔP_tie,i' = 2 pi sum_j T_ij (Δf_i -
+    Δf_j)`` (6.6) -- the equations :func:`numeric.lfc.simulate_lfc` assembles (tested equal).
+
+    Returns ``dict(A, B, E, C, outputs, states)``: ``B`` [nx, m] the control inputs U_i
+    (added to the governor input), ``E`` [nx, m] the loads ΔP_d,i (at the power-system
+    input), ``C`` rows ``ACE_1..ACE_m, Δf_1..Δf_m, ΔP_tie,1..ΔP_tie,m`` with ``ACE_i = B_i
+    Δf_i + ΔP_tie,i`` (6.5) (one area: ACE = Δf, ΔP_tie = 0)."""
+    if isinstance(params, lfc.MultiArea):
+        areas, Tm = list(params.areas), params.tie_matrix()
+    elif isinstance(params, lfc.AreaParams):
+        areas, Tm = [params], np.zeros((1, 1))
+    else:
+        raise InputError("params must be numeric.lfc.MultiArea or AreaParams")
+    multi = len(areas) > 1
+    names, idx = [], {}
+    for i, a in enumerate(areas):
+        for s in ("f", "t") + (("r",) if a.reheat else ()) + ("g",) + (("p",) if multi else ()):
+            idx[(i, s)] = len(names)
+            names.append(f"{s}{i + 1}")
+    nx, m = len(names), len(areas)
+    A = np.zeros((nx, nx))
+    Bu = np.zeros((nx, m))
+    E = np.zeros((nx, m))
+    C = np.zeros((3 * m, nx))
+    for i, a in enumerate(areas):
+        f, tt, g = idx[(i, "f")], idx[(i, "t")], idx[(i, "g")]
+        if a.reheat:
+            rr = idx[(i, "r")]
+            A[f, tt] += a.K_P * a.c / a.T_P
+            A[f, rr] += a.K_P * (1.0 - a.c) / a.T_P
+            A[rr, tt] += 1.0 / a.T_R
+            A[rr, rr] -= 1.0 / a.T_R
+        else:
+            A[f, tt] += a.K_P / a.T_P
+        A[f, f] -= 1.0 / a.T_P
+        E[f, i] = -a.K_P / a.T_P
+        A[tt, g] += 1.0 / a.T_T
+        A[tt, tt] -= 1.0 / a.T_T
+        A[g, f] -= 1.0 / (a.R * a.T_G)
+        A[g, g] -= 1.0 / a.T_G
+        Bu[g, i] = 1.0 / a.T_G
+        C[m + i, f] = 1.0
+        C[i, f] = a.B if multi else 1.0
+        if multi:
+            p = idx[(i, "p")]
+            A[f, p] -= a.K_P / a.T_P
+            for j in range(m):
+                if Tm[i, j]:
+                    A[p, f] += 2.0 * np.pi * Tm[i, j]
+                    A[p, idx[(j, "f")]] -= 2.0 * np.pi * Tm[i, j]
+            C[i, p] = 1.0
+            C[2 * m + i, p] = 1.0
+    outputs = ([f"ACE{i + 1}" for i in range(m)] + [f"df{i + 1}" for i in range(m)]
+               + [f"ptie{i + 1}" for i in range(m)])
+    return dict(A=A, B=Bu, E=E, C=C, outputs=outputs, states=names)
+
+
+def _hand_mode_matrices(base, digits, grc):
+    """``(A, Bw)`` of one mode (per area ``(b, g)``, see :class:`_Structure`)."""
+    A0, Bw0, rows = base
+    A, Bw = A0.copy(), Bw0.copy()
+    for info, (b, g) in zip(rows, digits, strict=True):
+        if b:  # backlash engaged: the turbine is driven by the valve position -+ w/2
+            expr = info["up"] if b == 1 else info["down"]
+            A[info["t"]] = expr.x
+            Bw[info["t"]] = expr.w
+        if g:  # the limited stage (turbine or governor) moves at the limit rate
+            row = info["lim"]
+            A[row] = 0.0
+            Bw[row] = 0.0
+            Bw[row, info["one"]] = grc["rate"] if g in (1, 3) else grc["falling"]
+            if g in (3, 4):
+                A[info["z"]] = 0.0
+                Bw[info["z"]] = 0.0
+    return A, Bw
+
+
+def _close(hand, gen, what):
+    hand, gen = np.asarray(hand, float), np.asarray(gen, float)
+    assert hand.shape == gen.shape, what
+    scale = max(float(np.max(np.abs(hand))), 1e-300) if hand.size else 1.0
+    np.testing.assert_allclose(gen, hand, rtol=0.0, atol=GEN_RTOL * scale, err_msg=what)
+
+
+def _batch(model, cases, pids, grc=None, gdb=None, anti_windup=True, N=None):
+    """The structure and per-case PIDs as simulate_lfc prepares them."""
+    import dataclasses
+
+    multi = model in ("two_area", "newengland")
+    n_areas = len(cases[0].areas) if multi else 1
+    reheat = [model == "reheat" or (multi and cases[0].areas[i].reheat) for i in range(n_areas)]
+    rows = []
+    for p in pids:
+        row = list(p) if isinstance(p, tuple) else [p] * n_areas
+        rows.append([dataclasses.replace(q, N=N) if q.N is None and N is not None else q
+                     for q in row])
+    filt = [any(r[i].N is not None and r[i].Kd != 0.0 for r in rows) for i in range(n_areas)]
+    grc, gdb = lfc._check_grc(grc), lfc._check_gdb(gdb)
+    aw = lfc._check_anti_windup(anti_windup)
+    S = lfc._Structure(n_areas, reheat, filt, multi, grc, gdb, aw)
+    return S, rows, grc, gdb
+
+
+def _check_loop(model, cases, pids, **kw):
+    S, rows, grc, gdb = _batch(model, cases, pids, **kw)
+    (A, Bw, info), Q, Qd, O = lfc._assemble(S, cases, rows, grc, gdb)
+    n = S.n
+    for b, case in enumerate(cases):
+        (hA, hBw, hinfo), (hQx, hQw), (hQdx, hQdw), hO = _hand_assemble(
+            S, model, case, rows[b], grc, gdb)
+        _close(hA, A[b], "A")
+        _close(hBw, Bw[b], "Bw")
+        _close(np.concatenate([hQx, hQw], axis=1), Q[b], "Q")
+        _close(np.concatenate([hQdx, hQdw], axis=1), Qd[b], "Qd")
+        for k, (cx, cw) in hO.items():
+            _close(np.concatenate([cx, cw], axis=1), O[k][b], k)
+        for i, h in enumerate(hinfo):
+            for k in ("t", "z", "one", "lim"):
+                assert h[k] == info[i][k], k
+            for k in ("up", "down"):
+                if k in h:
+                    _close(np.concatenate([h[k].x, h[k].w]), info[i][k][b], k)
+        # every mode: the batched mode matrices equal the hand ones applied to the hand base
+        for mode in range(S.base ** S.n_areas if S.modal else 1):
+            digits = S.digits(mode)
+            gA, gB = lfc._mode_matrices((A, Bw, info), digits, grc)
+            rA, rB = _hand_mode_matrices((hA, hBw, hinfo), digits, grc)
+            _close(rA, gA[b], f"A of mode {mode}")
+            _close(rB, gB[b], f"Bw of mode {mode}")
+    assert A.shape == (len(cases), n, n)
+    assert mlfc._AREA == dlfc.AREA_PARAMS
+
+
+_NL = dict(grc={"rate": 0.1 / 60}, gdb={"model": "backlash", "width": 0.0006})
+_LOOP_CASES = [
+    ("nonreheat", {}), ("nonreheat", _NL), ("nonreheat", dict(_NL, anti_windup="turbine")),
+    ("nonreheat", dict(grc={"rate": 0.1 / 60}, anti_windup="none")),
+    ("nonreheat", dict(_NL, anti_windup="none")),
+    ("nonreheat", dict(grc={"rate": 0.1 / 60, "where": "governor"}, gdb=_NL["gdb"])),
+    ("nonreheat", dict(grc={"rate": 0.1 / 60, "where": "governor"}, gdb=_NL["gdb"],
+                       anti_windup="none")),
+    ("nonreheat", dict(gdb={"model": "describing"})),
+    ("nonreheat", dict(N=20.0)), ("reheat", dict(_NL, N=50.0)), ("reheat", {}),
+    ("two_area", dict(_NL, N=20.0)), ("two_area", {}), ("newengland", _NL),
+    ("newengland", dict(gdb={"model": "describing"}, N=10.0)),
+]
+
+
+@pytest.mark.parametrize("model,kw", _LOOP_CASES)
+def test_generated_loop_matrices_equal_hand_assembly(model, kw):
+    """derive.models.lfc.loop_state_space, generated (numeric.models.lfc), equals the former
+    hand assembly on the thesis cases (nominal, +-50 %), every structure and every mode, with
+    a batch with a PD-less PID that carries a filter (Kd = 0: no filter state)."""
+    p = lfc.nominal(model)
+    cases = [p, p.scaled(0.5), p.scaled(1.5)]
+    pids = [PROPOSED, PID(1.0, 0.5, 0.2), PID(2.0, 1.0, 0.0, N=30.0)]
+    if model == "two_area":
+        cases[1] = lfc.MultiArea(p.areas, ((0, 1, lfc.TWO_AREA_T12_READ),))
+    _check_loop(model, cases, pids, **kw)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(0.3, 3.0), min_size=9, max_size=9),
+       st.tuples(st.floats(0.0, 10.0), st.floats(0.0, 10.0), st.floats(0.0, 5.0)),
+       st.sampled_from([None, 5.0, 100.0]), st.sampled_from(range(len(_LOOP_CASES))),
+       st.floats(0.01, 2.0))
+def test_generated_loop_matrices_equal_hand_assembly_random(f, gains, N, which, tie):
+    model, kw = _LOOP_CASES[which]
+    kw = {k: v for k, v in kw.items() if k != "N"}
+    p = lfc.nominal(model)
+    names = ("K_P", "T_P", "T_G", "T_T", "R", "T_R", "c", "B")
+    if model == "newengland":
+        p = lfc.MultiArea(tuple(a.replace(H=a.H * f[0], D=a.D * f[1], T_G=a.T_G * f[2],
+                                          T_T=a.T_T * f[3], B=a.B * f[7]) for a in p.areas),
+                          tuple((i, j, T * tie) for i, j, T in p.ties))
+    elif model == "two_area":
+        a = p.areas[0].replace(**{n: getattr(p.areas[0], n) * f[k]
+                                  for k, n in enumerate(names) if getattr(p.areas[0], n)})
+        p = lfc.MultiArea((a, p.areas[1]), ((0, 1, tie),))
+    else:
+        p = p.replace(**{n: getattr(p, n) * f[k] for k, n in enumerate(names) if getattr(p, n)})
+        if model == "reheat":
+            p = p.replace(c=min(p.c, 0.99))
+    _check_loop(model, [p], [PID(*gains, N=N)], **kw)
+
+
+def _systems():
+    nr, rh = lfc.nominal("nonreheat"), lfc.nominal("reheat")
+    two = lfc.nominal("two_area")
+    return [nr, rh, two, lfc.MultiArea(two.areas, ((0, 1, lfc.TWO_AREA_T12_READ),)),
+            lfc.nominal("newengland"),
+            lfc.MultiArea((rh.replace(B=0.4), nr.replace(B=0.425)), ((0, 1, 0.1),))]
+
+
+@pytest.mark.parametrize("k", range(6))
+def test_generated_plant_state_space_equals_hand_assembly(k):
+    """numeric.adaptive.lfc_state_space (generated from derive.models.lfc.plant_state_space)
+    equals the former hand assembly bit for bit on the thesis systems (generated without a
+    common-subexpression pass, each entry is the hand code's operations: (K_P c)/T_P,
+    -1/(R T_G), (2 pi) T_ij, ...; the Case 3 adaptive runs are sensitive to the last bit),
+    with the same state/output names."""
+    from numeric import adaptive
+
+    p = _systems()[k]
+    hand, gen = _hand_plant_state_space(p), adaptive.lfc_state_space(p)
+    assert gen["states"] == hand["states"] and gen["outputs"] == hand["outputs"]
+    for m in "ABEC":
+        assert np.array_equal(hand[m], gen[m]), m
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.lists(st.floats(0.3, 3.0), min_size=8, max_size=8), st.floats(0.01, 2.0),
+       st.booleans(), st.booleans())
+def test_generated_plant_state_space_equals_hand_assembly_random(f, tie, rh1, rh2):
+    from numeric import adaptive
+
+    base = lfc.nominal("reheat").replace(B=0.425)
+    names = ("K_P", "T_P", "T_G", "T_T", "R", "T_R", "c", "B")
+    a = base.replace(**{n: getattr(base, n) * f[k] for k, n in enumerate(names)})
+    a = a.replace(c=min(a.c, 0.99))
+    strip = {"T_R": None, "c": None}
+    areas = (a if rh1 else a.replace(**strip), base if rh2 else base.replace(**strip))
+    for p in (lfc.MultiArea(areas, ((0, 1, tie),)), areas[0]):
+        hand, gen = _hand_plant_state_space(p), adaptive.lfc_state_space(p)
+        for m in "ABEC":
+            _close(hand[m], gen[m], m)
+
+
+def _tf_sym(A, b, c):
+    s = S.s
+    return sympy.cancel((c * (s * sympy.eye(A.shape[0]) - A).LUsolve(b))[0, 0])
+
+
+@pytest.mark.parametrize("model", ["nonreheat", "reheat"])
+def test_plant_state_space_transfer_functions_equal_symbolic_plants(model):
+    """The state space of derive.models.lfc.plant_state_space has the transfer functions of the
+    block-diagram reductions: Δf/U = plant(model) (6.1)-(6.4) and Δf/ΔP_d = load_path(model, 0)
+    (exact, symbolic); two areas: Δf_1/ΔP_d1 equals two_area(0) (exact rationals)."""
+    r = dlfc.plant_state_space((model == "reheat",))
+    sub = {getattr(dlfc._area_symbols(1), n): getattr(S, n)
+           for n in ("K_P", "T_P", "T_G", "T_T", "R", "T_R", "c")}
+    A, B, E, C = (m.xreplace(sub) for m in (r.A, r.B, r.E, r.C))
+    row = C[1, :]  # Δf_1
+    assert sympy.cancel(_tf_sym(A, B, row) - dlfc.plant(model)) == 0
+    assert sympy.cancel(_tf_sym(A, E, row) - dlfc.load_path(model, 0)) == 0
+    if model == "nonreheat":
+        two = dlfc.plant_state_space((False, False))
+        tw = dlfc.two_area(0)
+        vals = {}
+        for i, Si in enumerate(tw["symbols"]):
+            for k, n in enumerate(("K_P", "T_P", "T_G", "T_T", "R", "B")):
+                vals[getattr(Si, n)] = sympy.Rational(3 + k + i, 2 + k)
+        vals[S.T12] = vals[dlfc._tie_symbol(0, 1)] = sympy.Rational(1, 7)
+        A2, E2, C2 = (m.xreplace(vals) for m in (two.A, two.E, two.C))
+        for out, name in ((2, "df1/Pd1"), (3, "df2/Pd1"), (4, "ptie1/Pd1"), (0, "ace1/Pd1")):
+            got = _tf_sym(A2, E2[:, 0], C2[out, :])
+            assert sympy.cancel(got - tw[name].xreplace(vals)) == 0, name
+
+
+def test_lfc_matrices_are_generated_code_loaded_without_sympy(tmp_path):
+    """A second process finds the generated modules by their manifests: no SymPy import."""
+    import subprocess
+    import sys
+
+    code = ("import sys, numpy as np\n"
+            "from numeric import lfc, adaptive\nfrom numeric.simulate import PID\n"
+            "lfc.simulate_lfc('nonreheat', lfc.nominal('nonreheat'), PID(1, 1, 1), "
+            "np.linspace(0, 1, 11))\nadaptive.lfc_state_space(lfc.nominal('two_area'))\n"
+            "print('sympy' in sys.modules)\n")
+    env = {**__import__("os").environ, "PIDKIT_GEN_DIR": str(tmp_path)}
+    runs = [subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, check=True).stdout.strip() for _ in range(2)]
+    assert runs == ["True", "False"]
+
+
+def test_batch_mixing_filtered_and_ideal_derivatives_equals_one_by_one():
+    """A batch of a filtered (N) and an ideal-derivative PID (the former hand assembly raised
+    TypeError here): each case equals its own run (the ideal one has no filter state)."""
+    p = lfc.nominal("nonreheat")
+    t = np.linspace(0.0, 10.0, 501)
+    pids = [PID(6.5208, 8.7649, 3.1385, N=20.0), PROPOSED]
+    both = lfc.simulate_lfc("nonreheat", p, pids, t, **_NL)
+    for b, pid in enumerate(pids):
+        one = lfc.simulate_lfc("nonreheat", p, pid, t, **_NL)
+        np.testing.assert_allclose(both.df[b], one.df[0], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(both.u[b], one.u[0], rtol=0, atol=1e-10)
+
+
+@pytest.mark.parametrize("model", ["nonreheat", "reheat"])
+def test_loop_state_space_load_path_equals_symbolic(model):
+    """derive.models.lfc.loop_state_space without nonlinear blocks: Δf/ΔP_d of its matrices,
+    df (sI - A)^-1 Bw[:, load], equals load_path(model) (ideal PID on -Δf), exactly."""
+    names = ("g", "t") + (("r",) if model == "reheat" else ()) + ("f", "z")
+    r = dlfc.loop_state_space((names,), (), False)
+    P = dlfc._area_symbols(1)
+    sub = {getattr(P, n): getattr(S, n) for n in ("K_P", "T_P", "T_G", "T_T", "R", "T_R", "c",
+                                                   "Kp", "Ki", "Kd")}
+    A, Bw, df = (r.M[k].xreplace(sub) for k in ("A", "Bw", "df"))
+    n = A.shape[0]
+    assert Bw.shape == (n, 2) and df[0, n + 1] == 0  # inputs (1, ΔP_d); no feedthrough
+    got = _tf_sym(A, Bw[:, 1], df[:, :n])
+    assert sympy.cancel(got - dlfc.load_path(model)) == 0

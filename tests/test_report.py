@@ -7,7 +7,10 @@ and a cached and an uncached build give byte-identical ledger and tables.
 
 Each build is a module fixture; its tests carry ``xdist_group("report-<fixture>")`` so that under
 ``pytest -n`` (``--dist loadgroup``) every build is made once, on one worker, and the four builds
-spread over the workers.  All of it is ``slow`` (not in ``make test-fast``).
+spread over the workers.  The builds start from the cache of the run's one cold build of the
+whole report (``conftest.thesis_cache``/``seeded_build``): the studies are computed once per run,
+the pages, tables and ledger are written by each build; the cached-and-uncached test compares a
+chapter's cold build with it.  All of it is ``slow`` (not in ``make test-fast``).
 """
 
 from __future__ import annotations
@@ -27,35 +30,35 @@ OK_ARTIFACT = {"regenerated", "simulated-counterpart", "rendered-input", "rule-t
                "not-regenerable"}
 
 
-def _build(tmp_path_factory, chapters):
+def _build(tmp_path_factory, seeded_build, chapters):
     out = tmp_path_factory.mktemp("build-" + "-".join(chapters))
-    res = pipeline.build(chapters=list(chapters), out=out, jobs=1)
+    res = seeded_build(out, chapters=list(chapters))
     ledger = json.loads((out / "report" / "ledger.json").read_text())
     return out, res, ledger, chapters
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory):
+def built(tmp_path_factory, seeded_build):
     """Chapters 2 and 3 (the foundation issue)."""
-    return _build(tmp_path_factory, ("ch2", "ch3"))
+    return _build(tmp_path_factory, seeded_build, ("ch2", "ch3"))
 
 
 @pytest.fixture(scope="module")
-def built_ch5(tmp_path_factory):
+def built_ch5(tmp_path_factory, seeded_build):
     """Chapter 5 (the robust-analysis issue)."""
-    return _build(tmp_path_factory, ("ch5",))
+    return _build(tmp_path_factory, seeded_build, ("ch5",))
 
 
 @pytest.fixture(scope="module")
-def built_ch4(tmp_path_factory):
+def built_ch4(tmp_path_factory, seeded_build):
     """Chapter 4 (the adaptive-policy issue, Chapter 4 part)."""
-    return _build(tmp_path_factory, ("ch4",))
+    return _build(tmp_path_factory, seeded_build, ("ch4",))
 
 
 @pytest.fixture(scope="module")
-def built_ch6(tmp_path_factory):
+def built_ch6(tmp_path_factory, seeded_build):
     """Chapter 6 (the load-frequency-control issue)."""
-    return _build(tmp_path_factory, ("ch6",))
+    return _build(tmp_path_factory, seeded_build, ("ch6",))
 
 
 def on(fixture: str):

@@ -112,14 +112,14 @@ COLLECT_JS = """() => {
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory) -> Path:
+def report(tmp_path_factory, request) -> Path:
     given = os.environ.get("PIDKIT_BROWSER_REPORT")
     if given:
         path = Path(given)
         assert (path / "index.html").is_file(), f"PIDKIT_BROWSER_REPORT={given}: no index.html"
         return path
     out = tmp_path_factory.mktemp("browser-report")
-    result = pipeline.build(chapters=CHAPTERS, out=out)
+    result = request.getfixturevalue("seeded_build")(out, chapters=CHAPTERS)
     assert not result.crashed, result.crashed
     return out / "report"
 

@@ -119,9 +119,10 @@ def test_written_atomically_and_added_to_the_manifest(tmp_path, monkeypatch):
 
 
 @pytest.fixture(scope="module")
-def printed(chromium_path, tmp_path_factory):
-    """``pidkit build --only ch2 --pdf`` into a temporary folder: (build folder, PDF bytes)."""
-    out = tmp_path_factory.mktemp("pdf-build")
+def printed(chromium_path, tmp_path_factory, seed_thesis_cache):
+    """``pidkit build --only ch2 --pdf`` into a temporary folder (its cache seeded from the run's
+    cold build, ``conftest.thesis_cache``): (build folder, PDF bytes)."""
+    out = seed_thesis_cache(tmp_path_factory.mktemp("pdf-build"))
     assert cli.main(["build", "--only", "ch2", "--out", str(out), "--pdf"]) == 0
     path = out / "report" / pdf.PDF_NAME
     return out, path.read_bytes()

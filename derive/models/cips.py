@@ -314,7 +314,13 @@ def _force(input: str):
 @functools.cache
 def state_equations(input: str = "F") -> sympy.Matrix:
     """``d/dt (x, xd, theta, thetad) = f`` (nonlinear, Appendix A angle); ``input="u"``
-    substitutes ``F = ka u``."""
+    substitutes ``F = ka u``.
+
+    Parameters
+    ----------
+    input : str, optional
+        ``"F"`` (the force) or ``"u"`` (the voltage, ``F = ka u``).
+    """
     _check_input(input)
     S = symbols()
     eom = equations_of_motion()
@@ -326,7 +332,13 @@ def state_equations(input: str = "F") -> sympy.Matrix:
 @functools.cache
 def jacobian(input: str = "F") -> tuple:
     """Exact linearisation about the upright equilibrium ``x = xd = theta = thetad = 0``,
-    input 0: ``(A, B)`` = Jacobians of :func:`state_equations` (Appendix A angle)."""
+    input 0: ``(A, B)`` = Jacobians of :func:`state_equations` (Appendix A angle).
+
+    Parameters
+    ----------
+    input : str, optional
+        ``"F"`` or ``"u"`` (:func:`state_equations`).
+    """
     _check_input(input)
     S = symbols()
     f = state_equations(input)
@@ -371,7 +383,19 @@ def state_space(
 ) -> tuple:
     """Linear state-space model ``(A, B, C)``, states ``(x, xd, theta, thetad)`` in the chosen
     angle convention, outputs ``(x, theta)``.  ``damping=False`` sets ``b = d = 0`` (the thesis
-    neglects them from (5.5) on); ``set="approximated"``: first order in the coupling."""
+    neglects them from (5.5) on); ``set="approximated"``: first order in the coupling.
+
+    Parameters
+    ----------
+    set : str, optional
+        ``"exact"`` or ``"approximated"``.
+    angle_sign : int, optional
+        ``THESIS = -1`` (the thesis's angle of Chapter 5) or ``APPENDIX_A = +1``.
+    damping : bool, optional
+        Keep the frictions ``b`` and ``d``.
+    input : str, optional
+        ``"F"`` or ``"u"`` (:func:`state_equations`).
+    """
     _check_set(set)
     angle_sign = _check_sign(angle_sign)
     _check_input(input)
@@ -397,7 +421,19 @@ def transfer_functions(
 ) -> SimpleNamespace:
     """``x/in`` and ``theta/in`` = ``C (sI - A)^-1 B`` of :func:`state_space` (cancelled).
 
-    Exact, no damping, input F, Appendix A angle: (5.5) and (5.6) up to the angle sign."""
+    Exact, no damping, input F, Appendix A angle: (5.5) and (5.6) up to the angle sign.
+
+    Parameters
+    ----------
+    set : str, optional
+        ``"exact"`` or ``"approximated"``.
+    angle_sign : int, optional
+        ``THESIS = -1`` (the thesis's angle) or ``APPENDIX_A = +1``.
+    damping : bool, optional
+        Keep the frictions ``b`` and ``d``.
+    input : str, optional
+        ``"F"`` or ``"u"``.
+    """
     S = symbols()
     s = S.s
     A, B, C = state_space(set, angle_sign, damping, input)
@@ -437,7 +473,15 @@ def coefficients(set: str = "exact", input: str = "u") -> dict:
     """The thesis's coefficients computed from the damping-free transfer functions:
     ``b1 = lim s^2 x/in``, ``b2 = lim s^2 theta/in`` (thesis angle, s -> oo), ``a2`` = the
     nonzero pole of ``theta/in`` squared (its denominator ``~ s^2 - a2``); plus the
-    definitions ``sigma = J + m l^2``, ``psi = J (M_c + m) + M_c m l^2``."""
+    definitions ``sigma = J + m l^2``, ``psi = J (M_c + m) + M_c m l^2``.
+
+    Parameters
+    ----------
+    set : str, optional
+        ``"exact"`` or ``"approximated"``.
+    input : str, optional
+        ``"F"`` or ``"u"``.
+    """
     _check_set(set)
     _check_input(input)
     S = symbols()
@@ -479,7 +523,15 @@ def _name_factors(expr):
 @functools.cache
 def named_coefficients(set: str = "exact", input: str = "u") -> dict:
     """:func:`coefficients` written with the thesis's symbols sigma, psi, e.g. exact
-    ``b1 = ka sigma/psi``; approximated ``b2 = ka m l/(sigma (M_c + m))``."""
+    ``b1 = ka sigma/psi``; approximated ``b2 = ka m l/(sigma (M_c + m))``.
+
+    Parameters
+    ----------
+    set : str, optional
+        ``"exact"`` or ``"approximated"``.
+    input : str, optional
+        ``"F"`` or ``"u"``.
+    """
     c = coefficients(set, input)
     return {k: _name_factors(v) for k, v in c.items() if k in ("b1", "b2", "a2")}
 
@@ -493,7 +545,24 @@ def thesis_plants(
     set: str = "exact", angle_sign: int = THESIS, input: str = "u", symbolic: bool = False
 ) -> tuple:
     """The thesis's reduced plants (5.9), (5.11): ``P1 = b1/s^2``, ``P2 = +-b2/(s^2 - a2)``
-    (``+`` in the thesis's angle).  ``symbolic=True`` uses the symbols b1, b2, a2."""
+    (``+`` in the thesis's angle).  ``symbolic=True`` uses the symbols b1, b2, a2.
+
+    Parameters
+    ----------
+    set : str, optional
+        ``"exact"`` or ``"approximated"``.
+    angle_sign : int, optional
+        ``THESIS = -1`` (the thesis's angle) or ``APPENDIX_A = +1``.
+    input : str, optional
+        ``"F"`` or ``"u"``.
+    symbolic : bool, optional
+        Write the plants in the symbols ``b1, b2, a2``.
+
+    Examples
+    --------
+    >>> thesis_plants(symbolic=True)
+    (b1/s**2, b2/(-a2 + s**2))
+    """
     S = symbols()
     angle_sign = _check_sign(angle_sign)
     if symbolic:
@@ -521,7 +590,18 @@ def _pid(Kp, Ki, Kd, N=None):
 def loop_characteristic(filtered: bool = False) -> sympy.Poly:
     """Numerator of ``1 - P1 C1 + P2 C2`` ((5.14), thesis angle) with the symbolic thesis plants
     and PIDs (5.15): ideal, ``s^3 (s^2 - a2) (1 - P1 C1 + P2 C2)`` = (5.16)/(5.170) (degree 5);
-    filtered (``Kd N s/(s + N)``), ``s^3 (s^2 - a2)(s + N1)(s + N2) (...)`` (degree 7)."""
+    filtered (``Kd N s/(s + N)``), ``s^3 (s^2 - a2)(s + N1)(s + N2) (...)`` (degree 7).
+
+    Parameters
+    ----------
+    filtered : bool, optional
+        The PIDs with the derivative filter ``Kd N s/(s + N)``.
+
+    Examples
+    --------
+    >>> loop_characteristic().degree(), loop_characteristic(filtered=True).degree()
+    (5, 7)
+    """
     S = symbols()
     s = S.s
     P1, P2 = thesis_plants(angle_sign=THESIS, symbolic=True)

@@ -32,6 +32,11 @@ API (cached)
 - ``generalised_6_13()`` -> namespace(K, b0, b1, b2, G) derived from (6.2) (monic denominator).
 - ``state_space_6_14()`` -> (A, B, C) in the symbols ``b0 b1 b2 K`` (last row ``-b0 -b1 -b2``).
 - ``characteristic_6_15()`` -> the PID loop polynomial ``s^4 + b2 s^3 + ...`` (monic).
+- ``plant_state_space(reheat)`` -> the open multi-area plant ``(A, B, E, C)`` (control inputs,
+  loads, outputs ACE/Δf/ΔP_tie) from the block equations, as state equations.
+- ``loop_state_space(area_states, blocks, multi, describing, grc_governor)`` -> the closed LFC
+  loop between its nonlinear blocks (PIDs on ``-ACE_i``, tie lines, loads) as matrices over
+  the states and the block outputs (what :mod:`numeric.models.lfc` generates code from).
 - ``printed_equations()`` / ``compare_printed()`` -> rows ``{equation, printed, derived, equal,
   note}`` for (6.1)-(6.4), (6.7), (6.13), (6.14), (6.15), (6.33).
 """
@@ -60,6 +65,8 @@ __all__ = [
     "generalised_6_13",
     "state_space_6_14",
     "characteristic_6_15",
+    "plant_state_space",
+    "loop_state_space",
     "printed_equations",
     "compare_printed",
 ]
@@ -91,7 +98,18 @@ def _model(model: str) -> str:
     equations=("6.1",),
 )
 def governor(S=None):
-    """``G_G = 1/(1 + s T_G)``."""
+    """``G_G = 1/(1 + s T_G)``.
+
+    Parameters
+    ----------
+    S : SimpleNamespace, optional
+        The symbols to build from (default :func:`symbols`).
+
+    Examples
+    --------
+    >>> governor()
+    1/(T_G*s + 1)
+    """
     S = S or symbols()
     return 1 / (1 + S.s * S.T_G)
 
@@ -102,7 +120,23 @@ def governor(S=None):
 )
 def turbine(reheat: bool = False, S=None):
     """Non-reheat ``1/(1 + s T_T)``; reheat: HP fraction ``c`` direct, ``1 - c`` through the
-    reheater ``1/(1 + s T_R)`` (the physical model behind (6.3)), cancelled to one fraction."""
+    reheater ``1/(1 + s T_R)`` (the physical model behind (6.3)), cancelled to one fraction.
+
+    Parameters
+    ----------
+    reheat : bool, optional
+        The reheat turbine (else the non-reheat one).
+    S : SimpleNamespace, optional
+        The symbols to build from (default :func:`symbols`).
+
+    Examples
+    --------
+    >>> S = symbols()
+    >>> sympy.factor(turbine(reheat=True))        # c T_R s + 1, not (6.3)'s c T_R + 1
+    (T_R*c*s + 1)/((T_R*s + 1)*(T_T*s + 1))
+    >>> sympy.cancel(turbine(reheat=True).subs(S.c, 1)) == turbine()
+    True
+    """
     S = S or symbols()
     hp = 1 / (1 + S.s * S.T_T)
     if not reheat:
@@ -115,7 +149,20 @@ def turbine(reheat: bool = False, S=None):
     equations=("6.33",),
 )
 def power_system(kind: str = "KP", S=None):
-    """``K_P/(1 + s T_P)`` (``kind="KP"``) or ``1/(2 H s + D)`` (``"inertia"``, (6.33))."""
+    """``K_P/(1 + s T_P)`` (``kind="KP"``) or ``1/(2 H s + D)`` (``"inertia"``, (6.33)).
+
+    Parameters
+    ----------
+    kind : {"KP", "inertia"}, optional
+        The gain/time-constant form or the inertia/damping form (any other value: ``"KP"``).
+    S : SimpleNamespace, optional
+        The symbols to build from (default :func:`symbols`).
+
+    Examples
+    --------
+    >>> power_system(), power_system("inertia")
+    (K_P/(T_P*s + 1), 1/(D + 2*H*s))
+    """
     S = S or symbols()
     if kind == "inertia":
         return 1 / (2 * S.H * S.s + S.D)
@@ -136,7 +183,30 @@ def _blocks(model: str, S=None):
 def area_equations(model: str, S=None):
     """The block equations of one area (Fig. 6.3) as a list of expressions ``= 0`` in the
     unknowns ``(Δf, ΔP_G, ΔX_G)``, with inputs ``u``, ``ΔP_d`` and ``ΔP_tie``; returns
-    ``(equations, unknowns, inputs)``."""
+    ``(equations, unknowns, inputs)``.
+
+    Parameters
+    ----------
+    model : {"nonreheat", "reheat", "newengland"}
+        The area model (another name raises :class:`~derive.errors.InputError`).
+    S : SimpleNamespace, optional
+        The symbols to build from (default :func:`symbols`).
+
+    Returns
+    -------
+    equations : list of sympy.Expr
+        Three expressions, each ``= 0``.
+    unknowns : tuple of sympy.Symbol
+        ``(Df, P_G, X_G)``.
+    inputs : SimpleNamespace
+        ``u``, ``P_d``, ``P_tie``.
+
+    Examples
+    --------
+    >>> eqs, unknowns, inputs = area_equations("nonreheat")
+    >>> len(eqs), unknowns, inputs.P_tie
+    (3, (Df, P_G, X_G), P_tie)
+    """
     S = S or symbols()
     GG, GT, GP = _blocks(model, S)
     df, pg, xg, pd, pt = sympy.symbols("Df P_G X_G P_d P_tie")
@@ -156,7 +226,18 @@ def _solve_area(model: str, S=None):
 )
 @cache
 def open_loop(model: str):
-    """``G_G G_T G_P`` (droop not closed), cancelled."""
+    """``G_G G_T G_P`` (droop not closed), cancelled.
+
+    Parameters
+    ----------
+    model : {"nonreheat", "reheat", "newengland"}
+        The area model (another name raises :class:`~derive.errors.InputError`).
+
+    Examples
+    --------
+    >>> sympy.factor(open_loop("newengland"))
+    1/((D + 2*H*s)*(T_G*s + 1)*(T_T*s + 1))
+    """
     GG, GT, GP = _blocks(model)
     return sympy.cancel(GG * GT * GP)
 
@@ -167,7 +248,21 @@ def open_loop(model: str):
 )
 @cache
 def plant(model: str):
-    """``Δf/u`` with the droop closed (6.1), solved from the block equations (no load, no tie)."""
+    """``Δf/u`` with the droop closed (6.1), solved from the block equations (no load, no tie).
+
+    Parameters
+    ----------
+    model : {"nonreheat", "reheat", "newengland"}
+        The area model (another name raises :class:`~derive.errors.InputError`).
+
+    Examples
+    --------
+    The static gain is ``K_P`` in parallel with the droop ``R``:
+
+    >>> S = symbols()
+    >>> sympy.factor(plant("nonreheat").subs(S.s, 0))
+    K_P*R/(K_P + R)
+    """
     df, inp = _solve_area(model)
     return sympy.cancel(sympy.diff(df, inp.u))
 
@@ -182,7 +277,25 @@ def _pid(S):
 )
 @cache
 def load_path(model: str, controller=None):
-    """``Δf/ΔP_d`` with ``u = -C Δf`` (default the ideal PID), solved from the block equations."""
+    """``Δf/ΔP_d`` with ``u = -C Δf`` (default the ideal PID), solved from the block equations.
+
+    Parameters
+    ----------
+    model : {"nonreheat", "reheat", "newengland"}
+        The area model (another name raises :class:`~derive.errors.InputError`).
+    controller : sympy.Expr, optional
+        ``C(s)`` in the symbol ``s`` of :func:`symbols` (default ``Kp + Ki/s + Kd s``).
+
+    Examples
+    --------
+    An integral term rejects a load step: no steady-state frequency error.
+
+    >>> S = symbols()
+    >>> load_path("nonreheat").subs(S.s, 0)
+    0
+    >>> sympy.factor(load_path("nonreheat", controller=0).subs(S.s, 0))
+    -K_P*R/(K_P + R)
+    """
     S = symbols()
     C = _pid(S) if controller is None else sympy.sympify(controller, strict=True)
     eqs, unknowns, inp = area_equations(model, S)
@@ -203,7 +316,15 @@ def two_area(controller=None, model: str = "nonreheat"):
     ... (and /Pd2), "denominator" (the common closed-loop denominator, not reduced), "plant1"
     (the isolated-area plant B_1 G_1 of (6.7)), "symbols"}``.  The fractions are expanded
     polynomials over the common denominator, not cancelled (a gcd of these multivariate
-    polynomials is slow; equal as rational functions)."""
+    polynomials is slow; equal as rational functions).
+
+    Parameters
+    ----------
+    controller : sympy.Expr, optional
+        A controller in ``s`` for both areas (default the ideal PIDs, each with its own gains).
+    model : {"nonreheat", "reheat", "newengland"}, optional
+        The model of both areas.
+    """
     S = symbols()
     s = S.s
     per = []
@@ -279,7 +400,26 @@ def generalised_6_13() -> SimpleNamespace:
 )
 def state_space_6_14(corrected: bool = True):
     """(6.14) in the symbols ``b0 b1 b2 K``: companion form, last row ``-b0 -b1 -b2``
-    (``corrected=False``: as printed, ``+b2``)."""
+    (``corrected=False``: as printed, ``+b2``).
+
+    Parameters
+    ----------
+    corrected : bool, optional
+        The corrected last row (else the printed one, ERRATA).
+
+    Returns
+    -------
+    A, B, C : sympy.Matrix
+
+    Examples
+    --------
+    >>> A, B, C = state_space_6_14()
+    >>> A.row(2), state_space_6_14(corrected=False)[0][2, 2]
+    (Matrix([[-b0, -b1, -b2]]), b2)
+    >>> S = symbols()
+    >>> sympy.factor((C * (S.s * sympy.eye(3) - A).inv() * B)[0, 0])
+    K/(b0 + b1*s + b2*s**2 + s**3)
+    """
     S = symbols()
     last = -S.b2 if corrected else S.b2
     A = sympy.Matrix([[0, 1, 0], [0, 0, 1], [-S.b0, -S.b1, last]])
@@ -416,3 +556,284 @@ def compare_printed() -> list[dict]:
     ``derived_latex``: the same formulas in LaTeX), decided symbolically (exact zero test of
     printed - derived after cancellation; (6.14) through its transfer function)."""
     return [dict(r) for r in _compare()]
+
+
+# --------------------------------------------------------------------- state-space of the loop
+#: Per-area parameter names of the state-space models (area ``i`` suffixed ``i``, 1-based).
+AREA_PARAMS = ("K_P", "T_P", "T_G", "T_T", "R", "T_R", "c", "B")
+#: Per-area PID parameter names (``F``: 1 for the filtered derivative ``Kd N s/(s + N)``, 0 for
+#: the ideal ``Kd s``; only where the layout has a filter state).
+PID_PARAMS = ("Kp", "Ki", "Kd", "N", "F")
+
+
+def _area_symbols(i: int) -> SimpleNamespace:
+    """Area ``i``'s (1-based) parameter and PID symbols, suffixed ``i`` as in :func:`two_area`."""
+    pos = {n: sympy.Symbol(f"{n}{i}", positive=True) for n in AREA_PARAMS}
+    real = {n: sympy.Symbol(f"{n}{i}", real=True) for n in PID_PARAMS}
+    return SimpleNamespace(**pos, **real)
+
+
+def _tie_symbol(i: int, j: int) -> sympy.Symbol:
+    """``T_ij`` of (6.6) for the areas ``i < j`` (zero-based), named ``T{i+1}{j+1}``."""
+    return sympy.Symbol(f"T{i + 1}{j + 1}", nonnegative=True)
+
+
+def _area_dynamics(P, x: dict, *, ptie, load, control, valve=None, power=None,
+                   describing=None) -> SimpleNamespace:
+    """The first-order blocks of one area (Fig. 6.3) as state equations: power system
+    ``Δf' = (K_P (ΔP_G - ΔP_d - ΔP_tie) - Δf)/T_P``, governor ``X_G' = (v - X_G)/T_G`` with
+    ``v = u - Δf/R``, turbine ``x_T' = (ΔX_G - x_T)/T_T`` (reheat: ``x_R' = (x_T - x_R)/T_R``,
+    ``ΔP_T = c x_T + (1 - c) x_R``).  ``x`` maps the state names ``f g t [r]`` to symbols;
+    ``control(df_dot) -> u`` closes the controller (it may use ``Δf'``: an ideal derivative);
+    ``valve``/``power`` replace the governor output (turbine input) / the generated power by a
+    nonlinear block's output; ``describing = (N1, N2, omega0)`` puts ``N1 + (N2/omega0) s``
+    in series with the governor.  Returns the rates and the block signals."""
+    P_T = P.c * x["t"] + (1 - P.c) * x["r"] if "r" in x else x["t"]
+    P_G = P_T if power is None else power
+    df_dot = (P.K_P * (P_G - load - ptie) - x["f"]) / P.T_P
+    u = control(df_dot)
+    v = u - x["f"] / P.R
+    g_dot = (v - x["g"]) / P.T_G
+    if describing is not None:
+        N1, N2, w0 = describing
+        kk = N2 / w0
+        y_g = kk * g_dot + N1 * x["g"]  # (N1 + kk s) applied to X_G = v/(1 + s T_G)
+    else:
+        y_g = x["g"]
+    G_out = y_g if valve is None else valve
+    rates = {"g": g_dot, "t": (G_out - x["t"]) / P.T_T, "f": df_dot}
+    if "r" in x:
+        rates["r"] = (x["t"] - x["r"]) / P.T_R
+    return SimpleNamespace(rates=rates, P_T=P_T, y_g=y_g, u=u, v=v, df_dot=df_dot)
+
+
+def _tie_rates(df: list, n_areas: int) -> list:
+    """``ΔP_tie,i' = 2 pi sum_j T_ij (Δf_i - Δf_j)`` (6.6), every pair ``i < j`` a symbol."""
+    out = []
+    for i in range(n_areas):
+        acc = sympy.Integer(0)
+        for j in range(n_areas):
+            if i != j:
+                acc += 2 * sympy.pi * _tie_symbol(min(i, j), max(i, j)) * (df[i] - df[j])
+        out.append(acc)
+    return out
+
+
+def _jacobian(rows, variables) -> sympy.Matrix:
+    """The coefficient matrix of linear expressions (exact: every entry constant in them)."""
+    if not rows:
+        return sympy.zeros(0, len(variables))
+    M = sympy.Matrix([[sympy.diff(r, v) for v in variables] for r in rows])
+    if any(e.has(*variables) for e in M):  # pragma: no cover - the block equations are linear
+        raise AssertionError("the LFC block equations are not linear in the states")
+    return M
+
+
+@verified_by(
+    "tests/test_lfc_models.py::test_generated_plant_state_space_equals_hand_assembly",
+    "tests/test_lfc_models.py::test_plant_state_space_transfer_functions_equal_symbolic_plants",
+    equations=("6.1", "6.3", "6.5", "6.6", "6.33"),
+)
+@cache
+def plant_state_space(reheat: tuple[bool, ...]) -> SimpleNamespace:
+    """The open LFC plant of ``len(reheat)`` areas as a state space in the symbols of
+    :func:`_area_symbols` (and ``T_ij``), from the block equations of :func:`_area_dynamics`.
+
+    States per area ``f t [r] g [p]`` (``r``: reheat area; ``p`` the tie-line power, two or
+    more areas).  Inputs: ``B`` the control ``U_i`` (added to the governor input), ``E`` the
+    loads ``ΔP_d,i`` (power-system input).  Outputs ``C``: rows ``ACE_1..m`` ((6.5): ``B_i
+    Δf_i + ΔP_tie,i``; one area: ``Δf``), ``Δf_1..m``, ``ΔP_tie,1..m``.  Returns
+    ``SimpleNamespace(A, B, E, C, states, outputs, params)`` (``params`` the symbols in the
+    order of the generated function's arguments).
+
+    Parameters
+    ----------
+    reheat : tuple of bool
+        One entry per area: whether it has a reheat turbine.
+
+    Examples
+    --------
+    >>> ss = plant_state_space((False, True))
+    >>> ss.states[:4], ss.A.shape, ss.B.shape, ss.outputs[:2]
+    (['f1', 't1', 'g1', 'p1'], (9, 9), (9, 2), ['ACE1', 'ACE2'])
+    """
+    m = len(reheat)
+    multi = m > 1
+    names, X = [], {}
+    for i in range(m):
+        for s in ("f", "t") + (("r",) if reheat[i] else ()) + ("g",) + (("p",) if multi else ()):
+            X[(i, s)] = sympy.Symbol(f"x_{s}{i + 1}")
+            names.append(f"{s}{i + 1}")
+    U = [sympy.Symbol(f"U{i + 1}") for i in range(m)]
+    L = [sympy.Symbol(f"P_d{i + 1}") for i in range(m)]
+    P = [_area_symbols(i + 1) for i in range(m)]
+    df = [X[(i, "f")] for i in range(m)]
+    ptie = [X[(i, "p")] if multi else sympy.Integer(0) for i in range(m)]
+    tie_dot = _tie_rates(df, m) if multi else [0] * m
+    rates, ace = {}, []
+    for i in range(m):
+        x = {s: X[(i, s)] for s in ("f", "t", "r", "g") if (i, s) in X}
+        dyn = _area_dynamics(P[i], x, ptie=ptie[i], load=L[i], control=lambda _d, i=i: U[i])
+        for s, r in dyn.rates.items():
+            rates[(i, s)] = r
+        if multi:
+            rates[(i, "p")] = tie_dot[i]
+        ace.append(P[i].B * df[i] + ptie[i] if multi else df[i])
+    states = [X[k] for k in X]
+    f = [rates[k] for k in X]
+    outputs = ([f"ACE{i + 1}" for i in range(m)] + [f"df{i + 1}" for i in range(m)]
+               + [f"ptie{i + 1}" for i in range(m)])
+    params = []
+    for i in range(m):
+        used = ("K_P", "T_P", "T_G", "T_T", "R") + (("T_R", "c") if reheat[i] else ()) + (
+            ("B",) if multi else ())
+        params += [getattr(P[i], n) for n in used]
+    if multi:
+        params += [_tie_symbol(i, j) for i in range(m) for j in range(i + 1, m)]
+    return SimpleNamespace(
+        A=_jacobian(f, states), B=_jacobian(f, U), E=_jacobian(f, L),
+        C=_jacobian(ace + df + ptie, states), states=names, outputs=outputs, params=params)
+
+
+@verified_by(
+    "tests/test_lfc_models.py::test_loop_state_space_load_path_equals_symbolic",
+    "tests/test_lfc_models.py::test_generated_loop_matrices_equal_hand_assembly",
+    "tests/test_lfc_models.py::test_linear_run_equals_forced_response_of_load_path",
+    "tests/test_lfc_models.py::test_two_area_simulation_equals_symbolic_closed_loop",
+    equations=("6.1", "6.3", "6.5", "6.6", "6.33"),
+)
+@cache
+def loop_state_space(area_states: tuple[tuple[str, ...], ...],
+                     blocks: tuple[tuple[int, str], ...], multi: bool,
+                     describing: bool = False, grc_governor: bool = False) -> SimpleNamespace:
+    """The LFC loop between its nonlinear blocks as linear maps of ``z = (x, w)``.
+
+    Layout (the caller's, :class:`numeric.lfc._Structure`): ``area_states`` names each area's
+    states in order, numbered consecutively over the areas -- ``g t r f p z d``: governor,
+    turbine, reheater (a reheat area), frequency, tie power (``multi``), PID integral,
+    derivative filter (a filtered area); inputs ``w = (outputs of the nonlinear blocks,
+    constant 1, loads ΔP_d,i)`` with ``blocks`` the ``(area, kind)`` in evaluation order, kind
+    ``"grc_rl"`` (literal rate limiter), ``"backlash"`` or ``"grc_aw"`` (limited integrator).
+
+    The plant of :func:`_area_dynamics`, the tie lines (6.6), each area's
+    PID on ``e_i = -ACE_i`` (6.5) (single area ``e = -Δf``; ideal derivative ``Kd e'`` or,
+    where ``filt``, ``F Kd N (e - N x_d) + (1 - F) Kd e'`` with ``x_d' = F (e - N x_d)``).
+
+    A backlash block's output replaces the governor output at the turbine input; a literal
+    rate limiter (``grc_rl``) the generated power (``grc_governor``: the valve position, before
+    the backlash); ``grc_aw`` records the limited stage's rate.  ``describing``: the GDB's
+    describing function ``N1 + (N2/omega0) s`` in series with each governor.
+
+    Returns ``SimpleNamespace(M, params)``: ``M`` maps ``"A" [n, n]``, ``"Bw" [n, nw]``,
+    ``"Q"``/``"Qd"`` ``[nq, n + nw]`` (each block's input and, for a backlash, its input's rate;
+    zero rows where none), ``"df" "ptie" "ace" "u" "e"`` ``[areas, n + nw]`` and the turbine
+    rows with the backlash engaged upwards/downwards ``"up" "down"`` ``[areas, n + nw]``
+    (``y_g -+ width/2`` drives the turbine) to SymPy matrices; ``params`` the argument symbols
+    (per area ``AREA_PARAMS`` + ``PID_PARAMS``, the ties ``T_ij``, ``N1 N2 omega0 width``).
+
+    Parameters
+    ----------
+    area_states : tuple of tuple of str
+        Each area's state letters, in order (``g t r f p z d``).
+    blocks : tuple of (int, str)
+        The nonlinear blocks ``(area, kind)`` in evaluation order.
+    multi : bool
+        Whether the areas are joined by tie lines (two or more areas).
+    describing : bool, optional
+        Put the GDB's describing function in series with each governor.
+    grc_governor : bool, optional
+        A literal rate limiter limits the valve position (else the generated power).
+
+    Examples
+    --------
+    One non-reheat area with a PID and no nonlinear block:
+
+    >>> loop = loop_state_space((("g", "t", "f", "z"),), (), False)
+    >>> loop.M["A"].shape, loop.params[:3]
+    ((4, 4), [K_P1, T_P1, T_G1])
+    """
+    n_areas = len(area_states)
+    st, k = [], 0
+    for names in area_states:
+        st.append({nm: k + j for j, nm in enumerate(names)})
+        k += len(names)
+    nq = len(blocks)
+    lay = SimpleNamespace(st=st, n=k, nq=nq, one=nq, load0=nq + 1, nw=nq + 1 + n_areas,
+                          bidx={b: j for j, b in enumerate(blocks)})
+    n, nw = lay.n, lay.nw
+    xs = sympy.symbols(f"x0:{n}")
+    ws = sympy.symbols(f"w0:{nw}")
+    zs = list(xs) + list(ws)
+    P = [_area_symbols(i + 1) for i in range(n_areas)]
+    N1, N2, w0, width = sympy.symbols("gdb_N1 gdb_N2 gdb_omega0 gdb_width", real=True)
+    one = ws[lay.one]
+    df = [xs[lay.st[i]["f"]] for i in range(n_areas)]
+    ptie = [xs[lay.st[i]["p"]] if multi else sympy.Integer(0) for i in range(n_areas)]
+    tie_dot = _tie_rates(df, n_areas) if multi else [sympy.Integer(0)] * n_areas
+    rates = {}
+    Q = [sympy.Integer(0)] * lay.nq
+    Qd = [sympy.Integer(0)] * lay.nq
+    out = {k: [] for k in ("df", "ptie", "ace", "u", "e", "up", "down")}
+    for i in range(n_areas):
+        st, p = lay.st[i], P[i]
+        x = {s: xs[st[s]] for s in ("g", "t", "r", "f") if s in st}
+        rl = lay.bidx.get((i, "grc_rl"))
+        bl = lay.bidx.get((i, "backlash"))
+        aw = lay.bidx.get((i, "grc_aw"))
+        sig = {}
+
+        def control(df_dot, i=i, st=st, p=p, sig=sig):
+            ace = p.B * df[i] + ptie[i] if multi else df[i]
+            ace_dot = p.B * df_dot + tie_dot[i] if multi else df_dot
+            e, e_dot = -ace, -ace_dot
+            u = p.Kp * e + p.Ki * xs[st["z"]]
+            if "d" in st:
+                xd = xs[st["d"]]
+                u += p.F * p.Kd * p.N * (e - p.N * xd) + (1 - p.F) * p.Kd * e_dot
+                sig["d"] = p.F * (e - p.N * xd)
+            else:
+                u += p.Kd * e_dot
+            sig.update(ace=ace, e=e, u=u)
+            return u
+
+        power = ws[rl] if rl is not None and not grc_governor else None
+        valve = ws[bl] if bl is not None else None
+        if rl is not None and grc_governor:  # limiter on the valve position, before the GDB
+            valve = ws[rl] if bl is None else valve
+        dyn = _area_dynamics(p, x, ptie=ptie[i], load=ws[lay.load0 + i], control=control,
+                             valve=valve, power=power,
+                             describing=(N1, N2, w0) if describing else None)
+        rates.update({st[s]: r for s, r in dyn.rates.items()})
+        rates[st["z"]] = sig["e"]
+        if "d" in st:
+            rates[st["d"]] = sig["d"]
+        if multi:
+            rates[st["p"]] = tie_dot[i]
+        y_g = dyn.y_g
+        if rl is not None:
+            Q[rl] = y_g if grc_governor else dyn.P_T
+            if grc_governor:
+                y_g = ws[rl]
+        if bl is not None:
+            Q[bl] = y_g
+            Qd[bl] = sympy.Integer(0) if (rl is not None and grc_governor) else dyn.rates["g"]
+            h = width / 2
+            out["up"].append((y_g - h * one - x["t"]) / p.T_T)
+            out["down"].append((y_g + h * one - x["t"]) / p.T_T)
+        else:
+            out["up"].append(sympy.Integer(0))
+            out["down"].append(sympy.Integer(0))
+        if aw is not None:
+            Q[aw] = dyn.rates["g"] if grc_governor else dyn.rates["t"]
+        for k in ("ace", "u", "e"):
+            out[k].append(sig[k])
+        out["df"].append(df[i])
+        out["ptie"].append(ptie[i])
+    f = [rates[k] for k in range(n)]
+    M = {"A": _jacobian(f, xs), "Bw": _jacobian(f, ws), "Q": _jacobian(Q, zs),
+         "Qd": _jacobian(Qd, zs)}
+    M.update({k: _jacobian(v, zs) for k, v in out.items()})
+    params = [getattr(p, nm) for p in P for nm in AREA_PARAMS + PID_PARAMS]
+    params += [_tie_symbol(i, j) for i in range(n_areas) for j in range(i + 1, n_areas)]
+    params += [N1, N2, w0, width]
+    return SimpleNamespace(M=M, params=params)

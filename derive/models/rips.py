@@ -156,7 +156,15 @@ def _to_symbols(expr):
 )
 @functools.cache
 def kinematics(zero: str = "upright", sign: int = -1) -> sympy.Matrix:
-    """Centre of mass ``G`` of the pendulum (functions of t), see the module docstring."""
+    """Centre of mass ``G`` of the pendulum (functions of t), see the module docstring.
+
+    Parameters
+    ----------
+    zero : str, optional
+        Where ``alpha = 0`` is: ``"upright"`` or ``"hanging"``.
+    sign : int, optional
+        The positive sense of ``alpha``, ``sigma = +-1`` (module docstring).
+    """
     zero, sign = _check(zero, sign)
     S = symbols()
     th, al = S.tht, S.alt
@@ -180,7 +188,15 @@ def _trig_reduce(expr, angle):
 @functools.cache
 def velocity_components(zero: str = "upright", sign: int = -1):
     """``G'`` projected on the rotating basis ``(e_r, e_t, e_z)`` of the arm (from the
-    Cartesian derivative of :func:`kinematics`; ``theta`` drops out)."""
+    Cartesian derivative of :func:`kinematics`; ``theta`` drops out).
+
+    Parameters
+    ----------
+    zero : str, optional
+        Where ``alpha = 0`` is: ``"upright"`` or ``"hanging"``.
+    sign : int, optional
+        The positive sense of ``alpha``, ``sigma = +-1``.
+    """
     S = symbols()
     G = kinematics(zero, sign)
     vG = G.diff(S.t)
@@ -198,7 +214,17 @@ def velocity_components(zero: str = "upright", sign: int = -1):
 )
 @functools.cache
 def energies(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
-    """``T``, ``V``, Rayleigh ``R`` (in time functions) and ``E = T + V`` (state symbols)."""
+    """``T``, ``V``, Rayleigh ``R`` (in time functions) and ``E = T + V`` (state symbols).
+
+    Parameters
+    ----------
+    zero : str, optional
+        Where ``alpha = 0`` is: ``"upright"`` or ``"hanging"``.
+    sign : int, optional
+        The positive sense of ``alpha``, ``sigma = +-1``.
+    tilt_inertia : bool, optional
+        Include the rod's own inertia about the vertical when tilted (neglected in (B.1)).
+    """
     zero, sign = _check(zero, sign)
     S = symbols()
     G = kinematics(zero, sign)
@@ -220,7 +246,17 @@ def energies(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
 @functools.cache
 def lagrange_equations(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
     """The two Euler-Lagrange residuals (= 0) in state symbols, input torque ``tau``:
-    ``d/dt dL/dq' - dL/dq + dR/dq' - Q_q`` for ``q = theta, alpha`` (``L = T - V``)."""
+    ``d/dt dL/dq' - dL/dq + dR/dq' - Q_q`` for ``q = theta, alpha`` (``L = T - V``).
+
+    Parameters
+    ----------
+    zero : str, optional
+        Where ``alpha = 0`` is: ``"upright"`` or ``"hanging"``.
+    sign : int, optional
+        The positive sense of ``alpha``, ``sigma = +-1``.
+    tilt_inertia : bool, optional
+        Include the rod's own inertia about the vertical when tilted (neglected in (B.1)).
+    """
     S = symbols()
     E = energies(zero, sign, tilt_inertia)
     L = E.T - E.V
@@ -250,7 +286,17 @@ def _split(zero, sign, tilt_inertia):
 )
 @functools.cache
 def mass_matrix(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
-    """The (symmetric) mass matrix of the residuals: coefficients of (thetaddot, alphaddot)."""
+    """The (symmetric) mass matrix of the residuals: coefficients of (thetaddot, alphaddot).
+
+    Parameters
+    ----------
+    zero : str, optional
+        Where ``alpha = 0`` is: ``"upright"`` or ``"hanging"``.
+    sign : int, optional
+        The positive sense of ``alpha``, ``sigma = +-1``.
+    tilt_inertia : bool, optional
+        Include the rod's own inertia about the vertical when tilted (neglected in (B.1)).
+    """
     return _split(zero, sign, tilt_inertia)[0]
 
 
@@ -262,7 +308,17 @@ def mass_matrix(zero: str = "upright", sign: int = -1, tilt_inertia: bool = Fals
 def equations_of_motion(zero: str = "upright", sign: int = -1, tilt_inertia: bool = False):
     """``{thetaddot: ..., alphaddot: ...}`` from the Lagrange equations (input tau):
     ``q'' = adj(M) h / det(M)`` (Cramer's rule, not simplified: code generation shares the
-    common subexpressions)."""
+    common subexpressions).
+
+    Parameters
+    ----------
+    zero : str, optional
+        Where ``alpha = 0`` is: ``"upright"`` or ``"hanging"``.
+    sign : int, optional
+        The positive sense of ``alpha``, ``sigma = +-1``.
+    tilt_inertia : bool, optional
+        Include the rod's own inertia about the vertical when tilted (neglected in (B.1)).
+    """
     S = symbols()
     M, h = _split(zero, sign, tilt_inertia)
     det = sympy.expand(M.det())
@@ -277,7 +333,18 @@ def equations_of_motion(zero: str = "upright", sign: int = -1, tilt_inertia: boo
 def motor_torque(emf_scale=1):
     """(B.3) as it must read: ``tau = k_t (V_m - emf_scale k_m theta')/R_m`` (``emf_scale`` = 1;
     the as-printed reading of (3.146) has ``k_m/R_m``).  The thesis prints ``k_m`` for ``k_t``
-    (numerically the same in Table B.1)."""
+    (numerically the same in Table B.1).
+
+    Parameters
+    ----------
+    emf_scale : number, optional
+        The factor of the back-EMF term (1 for (B.3) as it must read).
+
+    Examples
+    --------
+    >>> motor_torque()
+    k_t*(V_m - k_m*thetadot)/R_m
+    """
     S = symbols()
     return S.kt * (S.Vm - emf_scale * S.km * S.thd) / S.Rm
 
@@ -290,7 +357,23 @@ def motor_torque(emf_scale=1):
 def state_equations(input: str = "V", damping: bool = True, zero: str = "upright",
                     sign: int = -1, tilt_inertia: bool = False, emf_scale=1) -> sympy.Matrix:
     """Nonlinear ``d/dt (theta, alpha, theta', alpha') = f`` with input ``V_m`` (via (B.3)) or
-    the torque ``tau``; without ``damping`` ``D_r = D_p = 0``."""
+    the torque ``tau``; without ``damping`` ``D_r = D_p = 0``.
+
+    Parameters
+    ----------
+    input : str, optional
+        ``"V"`` (the motor voltage, through (B.3)) or ``"tau"`` (the torque).
+    damping : bool, optional
+        Keep the viscous dampings ``D_r``, ``D_p``.
+    zero : str, optional
+        Where ``alpha = 0`` is: ``"upright"`` or ``"hanging"``.
+    sign : int, optional
+        The positive sense of ``alpha``, ``sigma = +-1``.
+    tilt_inertia : bool, optional
+        Include the rod's own inertia about the vertical when tilted (neglected in (B.1)).
+    emf_scale : number, optional
+        The factor of the back-EMF term (:func:`motor_torque`).
+    """
     if input not in ("V", "tau"):
         raise InputError(f"input must be 'V' (voltage) or 'tau' (torque), got {input!r}")
     S = symbols()
@@ -312,7 +395,21 @@ def linearise(input: str = "V", damping: bool = True, zero: str = "upright", sig
     """(A, B): the Jacobian of :func:`state_equations` at ``alpha = 0`` and rest (the upright
     position for ``zero="upright"``; the tilt inertia drops out there).  With
     ``M(q) q'' = h(q, q', u)`` and ``h = 0`` at the equilibrium, the Jacobian of
-    ``M^-1 h`` there is ``M0^-1 dh`` (the derivative of ``M^-1`` multiplies ``h = 0``)."""
+    ``M^-1 h`` there is ``M0^-1 dh`` (the derivative of ``M^-1`` multiplies ``h = 0``).
+
+    Parameters
+    ----------
+    input : str, optional
+        ``"V"`` or ``"tau"`` (:func:`state_equations`).
+    damping : bool, optional
+        Keep the viscous dampings ``D_r``, ``D_p``.
+    zero : str, optional
+        Where ``alpha = 0`` is: ``"upright"`` or ``"hanging"``.
+    sign : int, optional
+        The positive sense of ``alpha``, ``sigma = +-1``.
+    emf_scale : number, optional
+        The factor of the back-EMF term (:func:`motor_torque`).
+    """
     if input not in ("V", "tau"):
         raise InputError(f"input must be 'V' (voltage) or 'tau' (torque), got {input!r}")
     S = symbols()
@@ -345,7 +442,15 @@ def linearise(input: str = "V", damping: bool = True, zero: str = "upright", sig
 @functools.cache
 def state_space(reading: str = "corrected", damping: bool = False):
     """(3.146): ``(A, B, C, D)`` with states (theta, alpha, theta', alpha'), input V_m, outputs
-    (theta, alpha); ``reading="printed"`` is the as-printed reading (back-EMF x k_m/R_m)."""
+    (theta, alpha); ``reading="printed"`` is the as-printed reading (back-EMF x k_m/R_m).
+
+    Parameters
+    ----------
+    reading : str, optional
+        ``"corrected"`` or ``"printed"`` (module docstring).
+    damping : bool, optional
+        Keep the viscous dampings ``D_r``, ``D_p``.
+    """
     _check_reading(reading)
     S = symbols()
     scale = 1 if reading == "corrected" else S.km / S.Rm
@@ -362,7 +467,15 @@ def state_space(reading: str = "corrected", damping: bool = False):
 @functools.cache
 def transfer_functions(reading: str = "corrected", damping: bool = False):
     """(3.145): ``theta/V`` and ``alpha/V`` over the common denominator ``det(sI - A)``
-    (monic, degree 4, the form of (3.145)); ``theta``, ``alpha``: the cancelled functions."""
+    (monic, degree 4, the form of (3.145)); ``theta``, ``alpha``: the cancelled functions.
+
+    Parameters
+    ----------
+    reading : str, optional
+        ``"corrected"`` or ``"printed"``.
+    damping : bool, optional
+        Keep the viscous dampings ``D_r``, ``D_p``.
+    """
     S = symbols()
     A, B, C, _ = state_space(reading, damping)
     s = S.s
@@ -410,7 +523,15 @@ def _coeff(poly, k):
 def tf_coefficients(reading: str = "corrected", damping: bool = False) -> dict:
     """The coefficients of (3.145): ``P1 = (b1 s^2 + b_s s + b2)/(s^4 + d1 s^3 + d2 s^2 + d3 s
     + d4)``, ``P2 = (a1 s^2 + a2 s + a3)/(...)``; ``b_s`` and ``d4`` are not printed (0 here
-    without damping and at rest, kept so a check can say so)."""
+    without damping and at rest, kept so a check can say so).
+
+    Parameters
+    ----------
+    reading : str, optional
+        ``"corrected"`` or ``"printed"``.
+    damping : bool, optional
+        Keep the viscous dampings ``D_r``, ``D_p``.
+    """
     tf = transfer_functions(reading, damping)
     n1, n2, d = tf.theta_num, tf.alpha_num, tf.den
     if n1.degree() > 2 or n2.degree() > 2 or d.degree() != 4:
@@ -687,7 +808,27 @@ def _close(p: float, v: float, tol: float) -> bool:
 def diagnose_number(text: str, corrected: float, reading: float) -> tuple[bool, str]:
     """Decide one printed number against the corrected value and the as-printed reading:
     (equal to the derivation?, computed note).  Tolerance: half a unit of the last printed
-    digit; then sign slips, decimal-scale slips (10^k, |k| <= 6) and exact zeros."""
+    digit; then sign slips, decimal-scale slips (10^k, |k| <= 6) and exact zeros.
+
+    Parameters
+    ----------
+    text : str
+        The printed number, as printed.
+    corrected : float
+        The value of the corrected derivation.
+    reading : float
+        The value of the as-printed reading.
+
+    Returns
+    -------
+    tuple
+        ``(agrees with the derivation, note)``.
+
+    Examples
+    --------
+    >>> diagnose_number("1.23", 1.2301, 2.0)
+    (True, 'equals the derivation')
+    """
     p = float(text)
     tol = _half_unit(text)
     if _close(p, corrected, tol):

@@ -7,8 +7,11 @@ artifacts, crashed studies, the wall time, the cache hits and the time of every 
 cached result, with the time of the run that computed it; also in ``timings`` of ``--json`` and in
 ``<build folder>/timings.json``, never in the reproducible report).  A build whose inputs have not
 changed leaves the report as it is ("report unchanged").
+The summary also says how many of the derivations' quick checks (:mod:`reports.quick_checks`)
+passed and names each failed one.
 Exit status 0 even when claims differ (that is what the ledger records), 1 when a study crashed
-(the report is still written, with that study's claims missing), 2 on bad input (unknown chapter,
+(the report is still written, with that study's claims missing) or a quick check failed (the
+report is still written, the check shown failed), 2 on bad input (unknown chapter,
 invalid claims file, a study value without a claim) and when the report cannot be written
 (``--out ''``, ``--out`` naming a file, a read-only or full output folder: one line, ``cannot
 write the report to DIR: permission denied``; the previous report is kept).  Generated code goes
@@ -77,7 +80,7 @@ def run(args) -> dict:
 
 
 def exit_status(result: dict) -> int:
-    return 1 if result.get("crashed") else 0
+    return 1 if result.get("crashed") or result.get("quick_checks", {}).get("failed") else 0
 
 
 def _counts(counts: dict) -> str:
@@ -116,6 +119,12 @@ def format_text(result: dict) -> str:
     lines += _listing("undiagnosed differences", result["undiagnosed"])
     for c in result["crashed"]:
         lines.append(f"CRASHED {c['study']}: {c['error']}")
+    qc = result.get("quick_checks") or {}
+    if qc.get("total"):
+        lines.append(f"quick checks of the derivations: {qc['passed']} of {qc['total']} passed"
+                     + (f", {len(qc['failed'])} FAILED (derivations.html)" if qc["failed"]
+                        else ""))
+        lines += [f"QUICK CHECK FAILED {k}" for k in qc["failed"]]
     lines.append(f"studies {result['studies']}, cache hits {result['cache_hits']}, "
                  f"recomputed {result['cache_misses']}; wall time {result['wall_time']:.2f} s"
                  + ("; report unchanged (nothing rewritten)" if result.get("unchanged") else ""))

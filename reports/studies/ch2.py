@@ -31,7 +31,8 @@ from derive import sbl as dsbl
 from numeric import sbl as nsbl
 from numeric import tuning
 from reports import content
-from reports.study import StudyOutput, pick, setting, study
+from reports.kit import panel
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch2"
 
@@ -121,15 +122,15 @@ def _classical_variant(rule: tuning.Rule) -> str:
     return next(v for v in rule.variants if v != "printed")
 
 
-def _table_claims(rule: tuning.Rule, prefix: str, out: StudyOutput, settings: dict) -> list:
+def _table_claims(rule: tuning.Rule, prefix: str, out: StudyOutput, settings: Settings) -> list:
     """Claims and table rows of one rule table: printed constants vs the cited rule."""
     classical = _classical_variant(rule)
     subs, used = {}, []
     if rule.name == "zn1":
-        subs[ra.K] = settings["table_2_1_gain"]["value"]
+        subs[ra.K] = settings.table_2_1_gain
         used.append("table_2_1_gain")
     if rule.name.startswith("chr"):
-        subs[ra.Kc] = settings["chr_kc_factor"]["value"]
+        subs[ra.Kc] = settings.chr_kc_factor
         used.append("chr_kc_factor")
     rows = []
     for ctrl in rule.controllers("printed"):
@@ -152,7 +153,7 @@ def _table_claims(rule: tuning.Rule, prefix: str, out: StudyOutput, settings: di
             consts = ra.match_constants(cited[term], spec["form"], subs)
             ids = [base] if len(form.constants) == 1 else [f"{base}/{n}" for n in form.constants]
             for cid, name in zip(ids, form.constants, strict=True):
-                out.value(cid, _num(consts[name]), settings=pick(settings, *used),
+                out.value(cid, _num(consts[name]), settings=settings.pick(*used),
                           note=f"constant {name} of {rule.label(ctrl, term, 'printed')!r} from "
                                f"the cited rule {rule.label(ctrl, term, classical)!r}: "
                                f"{consts[name]}")
@@ -166,15 +167,15 @@ def _table_claims(rule: tuning.Rule, prefix: str, out: StudyOutput, settings: di
     return rows
 
 
-def _eq_2_6_2_7(out: StudyOutput, settings: dict) -> dict:
+def _eq_2_6_2_7(out: StudyOutput, settings: Settings) -> dict:
     """(2.6)-(2.7): the ZN method-1 PID (cited rule, K = 1) expanded by SymPy."""
     rule = tuning.get_rule("zn1")
     e = rule.expressions("PID", "classical")
-    gain = settings["table_2_1_gain"]["value"]
+    gain = settings.table_2_1_gain
     kp, ti, td = (sp.nsimplify(e[t].subs(ra.K, gain)) for t in TERMS)
     s = sp.Symbol("s")
     c = kp * (1 + 1 / (ti * s) + td * s)  # ideal form (2.1) with (2.5)
-    used = pick(settings, "table_2_1_gain")
+    used = settings.pick("table_2_1_gain")
     out.value("Eq2.6/gain", float(sp.simplify(kp / (ra.T / ra.L))), settings=used)
     out.value("Eq2.6/Ti", float(sp.simplify(ti / ra.L)), settings=used,
               note="printed as 1/(2 L s): T_i = 2 L")
@@ -197,7 +198,7 @@ def _eq_2_6_2_7(out: StudyOutput, settings: dict) -> dict:
 
 @study(CHAPTER, "rules", title="2.2-2.4 Ziegler-Nichols, Cohen-Coon and CHR rules",
        settings=RULE_SETTINGS)
-def tuning_rule_tables(settings: dict) -> StudyOutput:
+def tuning_rule_tables(settings: Settings) -> StudyOutput:
     out = StudyOutput()
     columns = ["Control type", "Parameter", "As printed (rule data)", "Cited rule (rule data)",
                "Constant 1", "Constant 2", "Constant 3"]
@@ -216,7 +217,7 @@ def tuning_rule_tables(settings: dict) -> StudyOutput:
 
 # --- Section 2.6: IMC-PID ------------------------------------------------------------------
 @study(CHAPTER, "imc", title="2.6 IMC-PID (2.9)-(2.20)", settings=IMC_SETTINGS)
-def imc_pid(settings: dict) -> StudyOutput:
+def imc_pid(settings: Settings) -> StudyOutput:
     out = StudyOutput()
     d = dimc.derive()
     rows = []
@@ -262,12 +263,12 @@ def _every(a: np.ndarray, n: int) -> np.ndarray:
 
 
 @study(CHAPTER, "sbl", title="2.7 Stability boundary locus", settings=SBL_SETTINGS)
-def stability_boundary_locus(settings: dict) -> StudyOutput:
+def stability_boundary_locus(settings: Settings) -> StudyOutput:
     out = StudyOutput()
-    plant = settings["figure_2_4_plant"]["value"]
+    plant = settings.figure_2_4_plant
     num, den, kd = plant["num"], plant["den"], plant["kd"]
-    kp0, ki0 = settings["figure_2_4_point"]["value"]
-    region = nsbl.stable_region(num, den, kd, resolution=settings["sbl_resolution"]["value"])
+    kp0, ki0 = settings.figure_2_4_point
+    region = nsbl.stable_region(num, den, kd, resolution=settings.sbl_resolution)
     kp_lo, kp_hi, ki_lo, ki_hi = region.bbox
     keep = np.isfinite(region.kp) & np.isfinite(region.ki)
     idx = _every(np.flatnonzero(keep), 600)
@@ -290,11 +291,9 @@ def stability_boundary_locus(settings: dict) -> StudyOutput:
     stab = nsbl.is_stabilising(num, den, kp0, ki0, kd)
     series.append({"label": f"SBL-PI ({kp0}, {ki0}): {'stable' if stab else 'unstable'}",
                    "x": [kp0], "y": [ki0], "style": "o"})
-    panel = {"title": f"G = {_plant_text(num, den)}, K_d = {kd:g}", "xlabel": "K_p",
-             "ylabel": "K_i",
-             "series": series, "xlim": [kp_lo, kp_hi], "ylim": [ki_lo, ki_hi],
-             "xscale": "linear", "yscale": "linear"}
-    out.figure("Figure 2.4", "Stability boundary locus plot", [panel],
+    locus = panel(f"G = {_plant_text(num, den)}, K_d = {kd:g}", "K_p", "K_i", series,
+                  xlim=[kp_lo, kp_hi], ylim=[ki_lo, ki_hi], xscale="linear", yscale="linear")
+    out.figure("Figure 2.4", "Stability boundary locus plot", [locus],
                note=f"plant and point: settings figure_2_4_plant/figure_2_4_point; region area "
                     f"{region.area():.6g}; the boundary closes at ω = {region.w_close}")
     out.artifact("Figure 2.4", "regenerated",
@@ -312,7 +311,7 @@ def stability_boundary_locus(settings: dict) -> StudyOutput:
                   note=f"derivation check on a general plant (N of degree 3, D of degree 4, "
                        f"symbolic coefficients): printed minus derived {g} = {sp.sstr(diff)}; "
                        f"solving (2.28)-(2.29) for a fixed K_d: {g} = {sp.sstr(in_pqr[g])}")
-    chk = settings["sbl_check"]["value"]
+    chk = settings.sbl_check
     corrected = dsbl.boundary_functions(chk["num"], chk["den"])
     ok = dsbl.check_boundary(chk["num"], chk["den"])
     disc = dsbl.printed_discrepancy(chk["num"], chk["den"])

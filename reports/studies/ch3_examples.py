@@ -23,16 +23,14 @@ from __future__ import annotations
 import numpy as np
 
 from numeric import tuning
-from numeric.indices import performance_indices
 from numeric.lqr import canonical_form, lqr
 from numeric.qrawcp import design
 from numeric.simulate import PID, simulate
 from reports import content
-from reports.study import StudyOutput, decimate, setting, study
+from reports.kit import INDICES, claim, indices, panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch3"
-
-INDICES = ("ISE", "IAE", "ITSE", "ITAE")
 
 SETTINGS = {
     "weights": setting(
@@ -114,7 +112,7 @@ def _p_last_column(den):
 
 # --- the designs ---------------------------------------------------------------------------
 
-def example1_design(out: StudyOutput, s: dict) -> dict:
+def example1_design(out: StudyOutput, s: Settings) -> dict:
     """Example 1 (3.47)-(3.54): Kd = 10 chosen, lambda from the s^2 coefficient."""
     num, den = PLANTS["ex1"]
     A, B = canonical_form(den)
@@ -129,17 +127,17 @@ def example1_design(out: StudyOutput, s: dict) -> dict:
     kp_printed = p12 + L * (a1 + p12)
     ki_printed = L * (a1 + p12)
     corr = design(num, den, lam_rule="kd", kd=kd)
-    st = {"weights": s["weights"]}
+    st = s.pick("weights")
     out.value("Eq3.53/ex1/lam", lam_printed, corrected=corr.lam, settings=st)
     out.value("Eq3.54/ex1/Kp", kp_printed, corrected=corr.Kp, settings=st)
     out.value("Eq3.54/ex1/Ki", ki_printed, corrected=corr.Ki, settings=st)
     return {"proposed": (corr.Kp, corr.Ki, corr.Kd)}
 
 
-def example2_design(out: StudyOutput, s: dict) -> dict:
+def example2_design(out: StudyOutput, s: Settings) -> dict:
     """Example 2 (3.55)-(3.57): proposed (Kd chosen) and the cited LQR-PID x2, x4, x6 [1]."""
     num, den = PLANTS["ex2"]
-    st = {"weights": s["weights"]}
+    st = s.pick("weights")
     corrected = {}
     for m in (2, 4, 6):
         d = design(num, den, lam_rule=f"dominant:{m}")
@@ -158,7 +156,7 @@ def example2_design(out: StudyOutput, s: dict) -> dict:
     return corrected
 
 
-def _example4th(out: StudyOutput, s: dict, ex: str, den_printed, den_true) -> dict:
+def _example4th(out: StudyOutput, s: Settings, ex: str, den_printed, den_true) -> dict:
     """Examples 3 and 4 (3.58)-(3.68): lambda5 from the s^3 coefficient (3.63), PID and PI.
 
     As printed, lambda5 = -p34/(a3 + p44) is the coefficient L of the factor (s + L) that
@@ -168,7 +166,7 @@ def _example4th(out: StudyOutput, s: dict, ex: str, den_printed, den_true) -> di
     procedure on the true plant (it differs for Example 4 only), with the residual reported.
     """
     num = PLANTS[ex][0]
-    st = {"weights": s["weights"]}
+    st = s.pick("weights")
 
     def procedure(den):
         exact = design(num, den, lam_rule="s3")
@@ -222,31 +220,34 @@ def _baselines_ex1(lam: float) -> dict:
     }
 
 
-def _indices_batch(num, den, gains: list[tuple], horizon: float, samples: int, s: dict):
+def _indices_batch(num, den, gains: list[tuple], horizon: float, samples: int, s: Settings):
     """Set-point and disturbance indices for a list of (Kp, Ki, Kd): one batched simulation.
 
     Returns (indices [case][controller] dicts, t, y, u) with case 0 = set point, 1 = disturbance.
     """
     t = np.linspace(0.0, horizon, samples)
-    dist = s["disturbance"]["value"]
-    pids = [PID(kp, ki, kd, derivative=s["derivative"]["value"]) for kp, ki, kd in gains]
+    dist = s.disturbance
+    pids = [PID(kp, ki, kd, derivative=s.derivative) for kp, ki, kd in gains]
     k = len(pids)
     # the disturbance does not pass the derivative: it acts as a set-point step of -amplitude
     ref = np.concatenate([np.ones((k, t.size)), np.full((k, t.size), -dist["amplitude"])])
     res = simulate((num, den), pids + pids, t, reference=ref)
-    idx = performance_indices(t, res.e)
-    out = [[{name: float(idx[name][c * k + j]) for name in INDICES} for j in range(k)]
-           for c in range(2)]
+    out = [[indices(t, res.e[c * k + j]) for j in range(k)] for c in range(2)]
     y = res.y.copy()
     y[k:] = y[k:] + dist["amplitude"]  # measured output = plant output + the output step
     return out, t, y, res.u
 
 
-def table_3_1(out: StudyOutput, s: dict, corrected_gains: dict) -> dict:
+def table_3_1_id(ex: str, key: str, case: str, index: str) -> str:
+    """The claim id of one Table 3.1 cell (``case``: ``ref`` or ``dist``)."""
+    return f"T3.1/{ex}/{key}/{case}/{index}"
+
+
+def table_3_1(out: StudyOutput, s: Settings, corrected_gains: dict) -> dict:
     """Table 3.1: every row with the printed gains (regenerated) and the corrected ones."""
-    lam = s["imc_lambda"]["value"]
+    lam = s.imc_lambda
     ex1_base = _baselines_ex1(lam)
-    samples = s["samples"]["value"]
+    samples = s.samples
     curves = {}
     for ex, rows in ROWS.items():
         num, den = PLANTS[ex]
@@ -263,7 +264,7 @@ def table_3_1(out: StudyOutput, s: dict, corrected_gains: dict) -> dict:
             printed.append(p)
             corrected.append(c)
         have_c = [g for g in corrected if g is not None]
-        horizon = s["horizon"]["value"][ex]
+        horizon = s.horizon[ex]
         reg, t, y, u = _indices_batch(num, den, printed, horizon, samples, s)
         cor = _indices_batch(num, den, have_c, horizon, samples, s)[0] if have_c else [[], []]
         curves[ex] = (t, y, u, [lbl for _, lbl in rows])
@@ -276,14 +277,14 @@ def table_3_1(out: StudyOutput, s: dict, corrected_gains: dict) -> dict:
             for case_i, case in enumerate(("ref", "dist")):
                 for name in INDICES:
                     out.value(
-                        f"T3.1/{ex}/{key}/{case}/{name}",
+                        table_3_1_id(ex, key, case, name),
                         reg[case_i][j][name],
                         corrected=None if c_vals is None else c_vals[case_i][name],
                         downstream=not ((ex == "ex1" and key in ex1_base)
                                         or key.startswith("lqrpid")),
-                        settings={n: s[n] for n in ("derivative", "disturbance", "horizon",
-                                                    "samples", "weights")}
-                        | ({"imc_lambda": s["imc_lambda"]} if ex == "ex1" and key != "proposed"
+                        settings=s.pick("derivative", "disturbance", "horizon", "samples",
+                                        "weights")
+                        | (s.pick("imc_lambda") if ex == "ex1" and key != "proposed"
                            else {}),
                     )
     rows_out = []
@@ -291,7 +292,7 @@ def table_3_1(out: StudyOutput, s: dict, corrected_gains: dict) -> dict:
         for j, (key, label) in enumerate(rows):
             rows_out.append(
                 [f"Example{ex[-1]}" if j == 0 else "", label]
-                + [{"claim": f"T3.1/{ex}/{key}/{case}/{n}"} for case in ("ref", "dist")
+                + [claim(table_3_1_id(ex, key, case, n)) for case in ("ref", "dist")
                    for n in INDICES]
             )
     out.table(
@@ -309,33 +310,20 @@ def table_3_1(out: StudyOutput, s: dict, corrected_gains: dict) -> dict:
 STYLES = ("-", "--", ":", "-.")
 
 
-def _series(t, arr, labels, off):
-    out = []
-    for j, lbl in enumerate(labels):
-        x, y = decimate(t, arr[off + j])
-        out.append({"label": lbl, "x": x, "y": y, "style": STYLES[j % len(STYLES)]})
-    return out
-
-
 def figures(out: StudyOutput, curves: dict) -> None:
     """Figures 3.1-3.4: (a) set-point output, (b) disturbance output, (c), (d) control."""
     for i, ex in enumerate(("ex1", "ex2", "ex3", "ex4"), start=1):
         t, y, u, labels = curves[ex]
         k = len(labels)
 
-        def series(arr, off, t=t, labels=labels):
-            return _series(t, arr, labels, off)
+        def lines(arr, off, t=t, labels=labels):
+            return [series(t, arr[off + j], lbl, STYLES[j % len(STYLES)])
+                    for j, lbl in enumerate(labels)]
 
-        panels = [
-            {"title": "(a) set-point tracking", "xlabel": "time (s)", "ylabel": "y",
-             "series": series(y, 0)},
-            {"title": "(b) disturbance rejection", "xlabel": "time (s)", "ylabel": "y",
-             "series": series(y, k)},
-            {"title": "(c) control, set point", "xlabel": "time (s)", "ylabel": "u",
-             "series": series(u, 0)},
-            {"title": "(d) control, disturbance", "xlabel": "time (s)", "ylabel": "u",
-             "series": series(u, k)},
-        ]
+        panels = [panel("(a) set-point tracking", "time (s)", "y", lines(y, 0)),
+                  panel("(b) disturbance rejection", "time (s)", "y", lines(y, k)),
+                  panel("(c) control, set point", "time (s)", "u", lines(u, 0)),
+                  panel("(d) control, disturbance", "time (s)", "u", lines(u, k))]
         out.figure(f"Figure 3.{i}", f"Example {i}: step set point and output disturbance",
                    panels, layout=[2, 2],
                    note="gains as printed; derivative on the measurement; 0.5 output step")
@@ -343,7 +331,7 @@ def figures(out: StudyOutput, curves: dict) -> None:
 
 
 @study("ch3", "examples", title="3.3 Illustrative examples", settings=SETTINGS)
-def illustrative_examples(s: dict) -> StudyOutput:
+def illustrative_examples(s: Settings) -> StudyOutput:
     out = StudyOutput()
     corrected = {
         "ex1": example1_design(out, s),

@@ -10,7 +10,7 @@ from __future__ import annotations
 from derive import qrawcp as dq
 from derive import simo
 from reports import content
-from reports.study import StudyOutput, study
+from reports.study import Settings, StudyOutput, study
 
 CHAPTER = "ch3"
 
@@ -40,7 +40,7 @@ def _formula_block(n: int, rule: str, pi: bool, title: str) -> list[dict]:
 
 
 @study("ch3", "formulas", title="3.2 QRAWCP scheme (derived formulas)")
-def qrawcp_formulas(settings: dict) -> StudyOutput:
+def qrawcp_formulas(settings: Settings) -> StudyOutput:
     out = StudyOutput()
     blocks = [b for case in CASES for b in _formula_block(*case)]
     printed = dq.thesis_3_21()

@@ -32,7 +32,8 @@ from numeric.lqr import lqr
 from numeric.qrawcp import design
 from numeric.simulate import PID, simulate
 from reports import content
-from reports.study import StudyOutput, decimate, pick, setting, study
+from reports.kit import panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch3"
 
@@ -106,15 +107,16 @@ SETTINGS = {
 
 # ---- LQR-PID baselines (kept) ----------------------------------------------------------------
 
-def position_lqr_pid(s: dict) -> dict:
+def position_lqr_pid(s: Settings) -> dict:
     """(3.136)-(3.139): G = K/(tau s^2 + a0 s), LQR-PID with the pole at 6x the dominant pole."""
+    s = Settings.of(s)
     num = [K_QUBE]
     den = [TAU_QUBE, A0_QUBE, 0.0]
-    d = design(num, den, lam_rule=f"dominant:{s['multiple']['value']}")
+    d = design(num, den, lam_rule=f"dominant:{s.multiple}")
     return {"Kp": d.Kp, "Ki": d.Ki, "Kd": d.Kd, "lam": d.lam, "stable": d.stable}
 
 
-def velocity_lqr_pid(s: dict) -> dict:
+def velocity_lqr_pid(s: Settings) -> dict:
     """(3.141)-(3.144) for P = K/(tau s + 1) with Kd fixed.
 
     The printed (3.143)-(3.144) are garbled (s^2 twice, (1 + K_d) for tau + K K_d).  Matching
@@ -122,28 +124,30 @@ def velocity_lqr_pid(s: dict) -> dict:
     ``-l1`` the LQR pole (Q = R = 1 on x' = -x/tau + u) and ``l2 = 6 l1`` gives
     ``Kp = ((l1 + l2)(tau + K Kd) - 1)/K`` and ``Ki = l1 l2 (tau + K Kd)/K``.
     """
+    s = Settings.of(s)
     a = 1.0 / TAU_QUBE
     res = lqr(np.array([[-a]]), np.array([[1.0]]), np.eye(1), np.eye(1))
     l1 = -float(np.real(res.poles[0]))
-    l2 = s["multiple"]["value"] * l1
-    kd = s["velocity_kd"]["value"]
+    l2 = s.multiple * l1
+    kd = s.velocity_kd
     lead = TAU_QUBE + K_QUBE * kd
     return {"Kp": ((l1 + l2) * lead - 1.0) / K_QUBE, "Ki": l1 * l2 * lead / K_QUBE, "Kd": kd,
             "lam": -l2}
 
 
-def lqrpid_weight_inference(s: dict) -> dict:
+def lqrpid_weight_inference(s: Settings) -> dict:
     """Whether any diagonal weights reproduce the printed LQR-PID gains (2.1, 3.5, 1).
 
     Position: :func:`numeric.infer_weights.infer_weights` with rule ``dominant:6``.  Velocity:
     the LQR pole of x' = -x/tau + u is ``-l1``, ``l1 = sqrt(1/tau^2 + q/r) >= 1/tau``; the
     printed Kp with the stated Kd needs ``7 l1 (tau + K Kd) = K Kp + 1``, i.e. the ``l1`` below.
     """
+    s = Settings.of(s)
     from numeric.infer_weights import infer_weights
 
-    cfg = s["infer_weights"]["value"]
+    cfg = s.infer_weights
     kp, ki, kd = PRINTED_GAINS[("position", "lqrpid")]
-    m = s["multiple"]["value"]
+    m = s.multiple
     res = infer_weights([K_QUBE], [TAU_QUBE, A0_QUBE, 0.0], [kp, ki, kd],
                         lam_rule=f"dominant:{m}", r=float(cfg["R"]), bounds=tuple(cfg["bounds"]),
                         starts=int(cfg["starts"]), seed=int(cfg["seed"]))
@@ -183,14 +187,15 @@ def _eval(expr: sympy.Expr, **vals) -> float:
     return float(expr.subs(subs))
 
 
-def position_lqg(s: dict, q=None, w=None) -> dict:
+def position_lqg(s: Settings, q=None, w=None) -> dict:
     """(3.133)-(3.135): l1, l2 of the LQG compensator, then lambda_3, Kp, Ki for the chosen Kd."""
-    wts = s["lqg_weights"]["value"]
+    s = Settings.of(s)
+    wts = s.lqg_weights
     q = np.eye(2) if q is None else q
     w = float(wts["W"]) if w is None else w
     res = _lqg_design(position_model(), q, w, float(wts["R"]), float(wts["V"]))
     l1, l2 = res.den[1], res.den[2]
-    kd = float(s["position_kd"]["value"])
+    kd = float(s.position_kd)
     m = dl.position_matching()
     lam = _eval(m["lam"], l1=l1, Kd=kd)
     kp = _eval(m["Kp"], l1=l1, l2=l2, Kd=kd)
@@ -200,13 +205,14 @@ def position_lqg(s: dict, q=None, w=None) -> dict:
             "loop_roots": np.roots(loop), "stable": bool(np.max(np.roots(loop).real) < 0)}
 
 
-def velocity_lqg(s: dict) -> dict:
+def velocity_lqg(s: Settings) -> dict:
     """(3.141)-(3.142): l1 of the LQG compensator, lambda_2 and Kp (derived and as printed)."""
-    wts = s["lqg_weights"]["value"]
+    s = Settings.of(s)
+    wts = s.lqg_weights
     res = _lqg_design(velocity_model(), np.eye(1), float(wts["W"]), float(wts["R"]),
                       float(wts["V"]))
     l1 = res.den[1]
-    g = s["velocity_lqg_gains"]["value"]
+    g = s.velocity_lqg_gains
     kd, ki = float(g["Kd"]), float(g["Ki"])
     m = dl.velocity_matching()
     return {"l1": l1, "Kd": kd, "Ki": ki, "lqg": res,
@@ -216,9 +222,10 @@ def velocity_lqg(s: dict) -> dict:
             "Kp_printed": _eval(m["printed_Kp"], l1=l1, Kd=kd, Ki=ki)}
 
 
-def implied_position(s: dict) -> dict:
+def implied_position(s: Settings) -> dict:
     """What the printed lambda_3 and Kp imply: l1 from lambda_3, l2 from Kp, then Ki."""
-    kd = float(s["position_kd"]["value"])
+    s = Settings.of(s)
+    kd = float(s.position_kd)
     lam = -129.8462
     kp_printed = PRINTED_GAINS[("position", "proposed")][0]
     lead = (K_QUBE * kd + A0_QUBE) / TAU_QUBE
@@ -228,6 +235,14 @@ def implied_position(s: dict) -> dict:
             "l1_max_for_stable_pole": lead}
 
 
+#: the arguments of the generated LQG compensator coefficients (the plant b/(s^2 + a1 s + a0)
+#: with output c, weights Q = diag(q1, q2), R = r, noise intensities W = w, V = v)
+LQG_ARG_DOCS = {"a0": "plant coefficient a0", "a1": "plant coefficient a1",
+                "b": "input gain b", "c": "output gain c", "q1": "state weight q1",
+                "q2": "state weight q2", "r": "input weight r",
+                "w": "process-noise intensity w", "v": "measurement-noise intensity v"}
+
+
 def _compensator_coefficients():
     """Generated ``f(a0, a1, b, c, q1, q2, r, w, v) -> {l1, l2}`` from :func:`derive.lqg.
     lqg_symbolic` (n = 2; closed form, checked against scipy in tests/test_lqg.py)."""
@@ -235,12 +250,14 @@ def _compensator_coefficients():
     return codegen.generate("lqg_compensator_n2", {"l1": sol.den[1], "l2": sol.den[2]},
                             [dl.a0, dl.a1, dl.b, dl.c, dl.q1, dl.q2, dl.r, dl.w, dl.v],
                             doc="LQG compensator det(sI - A + BK + LC) = s^2 + l1 s + l2, "
-                                "(3.133); derive/lqg.py.")
+                                "(3.133); derive/lqg.py.",
+                            arg_docs=LQG_ARG_DOCS)
 
 
-def weight_search(s: dict, target: tuple[float, float]) -> dict:
+def weight_search(s: Settings, target: tuple[float, float]) -> dict:
     """Least squares over diagonal (q1, q2, W/V) for the compensator coefficients (l1, l2)."""
-    cfg = s["weight_search"]["value"]
+    s = Settings.of(s)
+    cfg = s.weight_search
     f = _compensator_coefficients()
     l1t, l2t = target
     a1, b = A0_QUBE / TAU_QUBE, K_QUBE / TAU_QUBE
@@ -268,15 +285,16 @@ def weight_search(s: dict, target: tuple[float, float]) -> dict:
 
 # ---- simulated counterparts (Table 3.8, Figures 3.15-3.18) ------------------------------------
 
-def simulate_cases(s: dict) -> dict:
+def simulate_cases(s: Settings) -> dict:
     """The four printed PIDs on the model (3.130), unit step, +-10 V, seeded noise."""
-    T = float(s["sim_horizon"]["value"])
-    dt = float(s["sim_dt"]["value"])
+    s = Settings.of(s)
+    T = float(s.sim_horizon)
+    dt = float(s.sim_dt)
     t = np.arange(0.0, T + dt / 2, dt)
-    ulim = float(s["sim_voltage_limit"]["value"])
-    der = s["sim_derivative"]["value"]
-    noise = s["sim_noise"]["value"]
-    ref = s["sim_reference"]["value"]
+    ulim = float(s.sim_voltage_limit)
+    der = s.sim_derivative
+    noise = s.sim_noise
+    ref = s.sim_reference
     rng = np.random.default_rng(int(noise["seed"]))
     cases = list(PRINTED_GAINS)
     plants, pids, refs, dist = [], [], [], []
@@ -303,16 +321,11 @@ def simulate_cases(s: dict) -> dict:
 
 def _figure(out: StudyOutput, fig_id: str, title: str, sims: dict, i: int, ylabel: str):
     t = sims["t"]
-    xs, ys = decimate(t, sims["y"][i])
-    xr, yr = decimate(t, sims["r"][i])
-    xu, yu = decimate(t, sims["u"][i])
     out.figure(fig_id, title, [
-        {"title": "(a) output", "xlabel": "t (s)", "ylabel": ylabel,
-         "series": [{"label": "reference", "x": xr, "y": yr, "style": "--"},
-                    {"label": "output (simulated, with sensor noise)", "x": xs, "y": ys,
-                     "style": "-"}]},
-        {"title": "(b) control signal", "xlabel": "t (s)", "ylabel": "u (V)",
-         "series": [{"label": "u", "x": xu, "y": yu, "style": "-"}]},
+        panel("(a) output", "t (s)", ylabel,
+              [series(t, sims["r"][i], "reference", "--"),
+               series(t, sims["y"][i], "output (simulated, with sensor noise)")]),
+        panel("(b) control signal", "t (s)", "u (V)", [series(t, sims["u"][i], "u")]),
     ], layout=[1, 2], note="Simulation, not a measurement: the printed gains on the model "
                            "(3.130), unit step, +-10 V limit, seeded measurement noise.")
 
@@ -349,73 +362,71 @@ def _formulas() -> list[dict]:
 
 @study("ch3", "experimental", title="3.5-3.6.2 LQG-QRAWCP and the QUBE servo",
        settings=SETTINGS)
-def experimental(s: dict) -> StudyOutput:
+def experimental(s: Settings) -> StudyOutput:
     out = StudyOutput()
     # ---- LQR-PID baselines ----
-    st = {"weights": s["weights"], "multiple": s["multiple"]}
+    st = s.pick("weights", "multiple")
     pos = position_lqr_pid(s)
-    for g in ("Kp", "Ki", "Kd"):
-        out.value(f"S3.6/position/lqrpid/{g}", pos[g], settings=st)
+    pos_cells = [out.value(f"S3.6/position/lqrpid/{g}", pos[g], settings=st)
+                 for g in ("Kp", "Ki", "Kd")]
     vel = velocity_lqr_pid(s)
-    for g in ("Kp", "Ki"):
-        out.value(f"S3.6/velocity/lqrpid/{g}", vel[g], settings=st | {"velocity_kd":
-                                                                       s["velocity_kd"]})
+    vel_cells = [out.value(f"S3.6/velocity/lqrpid/{g}", vel[g],
+                           settings=st | s.pick("velocity_kd")) for g in ("Kp", "Ki")]
     inf = lqrpid_weight_inference(s)
     ipos = inf["position"]
-    out.value("S3.6/position/lqrpid/multiple", s["multiple"]["value"],
-              settings=pick(s, "multiple"), note="an input: the added-pole rule")
-    out.value("S3.6/velocity/lqrpid/multiple", s["multiple"]["value"],
-              settings=pick(s, "multiple"), note="an input: the added-pole rule")
-    out.value("S3.6/velocity/lqrpid/Kd", vel["Kd"], settings=pick(s, "velocity_kd"),
-              note="an input: 'K_d is selected same as in LQG'")
+    out.value("S3.6/position/lqrpid/multiple", s.multiple,
+              settings=s.pick("multiple"), note="an input: the added-pole rule")
+    out.value("S3.6/velocity/lqrpid/multiple", s.multiple,
+              settings=s.pick("multiple"), note="an input: the added-pole rule")
+    vel_cells += [out.value("S3.6/velocity/lqrpid/Kd", vel["Kd"], settings=s.pick("velocity_kd"),
+                            note="an input: 'K_d is selected same as in LQG'")]
 
     # ---- model and chosen gains (inputs) ----
     out.value("Eq3.130/K", K_QUBE, note="model parameter (input)")
     out.value("Eq3.130/tau", TAU_QUBE, note="model parameter (input)")
     out.value("Eq3.130/a0", A0_QUBE, note="model parameter (input)")
-    out.value("S3.6/position/lqg/Kd", s["position_kd"]["value"], settings=pick(s, "position_kd"),
-              note="an input of the design")
-    vg = s["velocity_lqg_gains"]["value"]
-    out.value("S3.6/velocity/lqg/Kd", vg["Kd"], settings=pick(s, "velocity_lqg_gains"),
-              note="an input of the design")
-    out.value("S3.6/velocity/lqg/Ki", vg["Ki"], settings=pick(s, "velocity_lqg_gains"),
-              note="an input of the design")
+    p_kd = out.value("S3.6/position/lqg/Kd", s.position_kd, settings=s.pick("position_kd"),
+                     note="an input of the design")
+    vg = s.velocity_lqg_gains
+    v_kd = out.value("S3.6/velocity/lqg/Kd", vg["Kd"], settings=s.pick("velocity_lqg_gains"),
+                     note="an input of the design")
+    v_ki = out.value("S3.6/velocity/lqg/Ki", vg["Ki"], settings=s.pick("velocity_lqg_gains"),
+                     note="an input of the design")
 
     # ---- LQG-QRAWCP position ----
-    pset = pick(s, "lqg_realisation", "lqg_weights", "position_kd")
+    pset = s.pick("lqg_realisation", "lqg_weights", "position_kd")
     p = position_lqg(s)
     imp = implied_position(s)
     srch = weight_search(s, (imp["l1"], imp["l2"]))
     cl = "stable" if p["stable"] else "unstable"
-    out.value("S3.6/position/lqg/lam", p["lam"], settings=pset,
-              note=f"l1 = {p['l1']:.6g}, l2 = {p['l2']:.6g} with the recorded weights; the "
-                   f"printed lambda_3 needs l1 = {imp['l1']:.6g}")
-    out.value("S3.6/position/lqg/Kp", p["Kp"], settings=pset,
-              note=f"the PID loop with the regenerated gains is {cl}")
-    out.value("S3.6/position/lqg/Ki", p["Ki"], settings=pset,
-              note=f"from the printed lambda_3 and Kp the same formula gives Ki = "
-                   f"{imp['Ki']:.6g}")
+    p_lam = out.value("S3.6/position/lqg/lam", p["lam"], settings=pset,
+                      note=f"l1 = {p['l1']:.6g}, l2 = {p['l2']:.6g} with the recorded weights; the "
+                           f"printed lambda_3 needs l1 = {imp['l1']:.6g}")
+    p_kp = out.value("S3.6/position/lqg/Kp", p["Kp"], settings=pset,
+                     note=f"the PID loop with the regenerated gains is {cl}")
+    p_ki = out.value("S3.6/position/lqg/Ki", p["Ki"], settings=pset,
+                     note=f"from the printed lambda_3 and Kp the same formula gives Ki = "
+                          f"{imp['Ki']:.6g}")
     # ---- LQG-QRAWCP velocity ----
     v = velocity_lqg(s)
-    out.value("S3.6/velocity/lqg/Kp", v["Kp_printed"], corrected=v["Kp"],
-              settings=pick(s, "lqg_realisation", "lqg_weights", "velocity_lqg_gains"),
-              note=f"l1 = {v['l1']:.6g} with the recorded weights; the printed formulas give "
-                   f"lambda_2 = {v['lam_printed']:.6g}, the derived (corrected) ones lambda_2 = "
-                   f"{v['lam']:.6g}; l1 >= 1/tau = {1 / TAU_QUBE:.6g} for any weights")
+    v_kp = out.value("S3.6/velocity/lqg/Kp", v["Kp_printed"], corrected=v["Kp"],
+                     settings=s.pick("lqg_realisation", "lqg_weights", "velocity_lqg_gains"),
+                     note=f"l1 = {v['l1']:.6g} with the recorded weights; the printed formulas "
+                          f"give lambda_2 = {v['lam_printed']:.6g}, the derived (corrected) ones "
+                          f"lambda_2 = {v['lam']:.6g}; l1 >= 1/tau = {1 / TAU_QUBE:.6g} for any "
+                          "weights")
 
     out.table(
         "S3.6 LQG-QRAWCP",
         "LQG-QRAWCP designs of Sections 3.6.1-3.6.2 (recorded weights: Q = I, R = 1, W = V = 1)",
         ["Case", "l1", "l2", "lambda", "Kp", "Ki", "Kd", "PID loop"],
         [["Position (3.135)", {"value": p["l1"]}, {"value": p["l2"]},
-          {"claim": "S3.6/position/lqg/lam"}, {"claim": "S3.6/position/lqg/Kp"},
-          {"claim": "S3.6/position/lqg/Ki"}, {"claim": "S3.6/position/lqg/Kd"}, cl],
+          p_lam, p_kp, p_ki, p_kd, cl],
          ["Position, implied by the printed lambda_3 and Kp", {"value": imp["l1"]},
           {"value": imp["l2"]}, {"value": -129.8462}, {"value": 5.66285},
           {"value": imp["Ki"]}, {"value": p["Kd"]}, "-"],
          ["Velocity (3.142), derived", {"value": v["l1"]}, "-", {"value": v["lam"]},
-          {"claim": "S3.6/velocity/lqg/Kp"}, {"claim": "S3.6/velocity/lqg/Ki"},
-          {"claim": "S3.6/velocity/lqg/Kd"}, "stable"],
+          v_kp, v_ki, v_kd, "stable"],
          ["Velocity, printed formulas", {"value": v["l1"]}, "-", {"value": v["lam_printed"]},
           {"value": v["Kp_printed"]}, {"value": v["Ki"]}, {"value": v["Kd"]}, "-"]],
         notes=(
@@ -432,10 +443,7 @@ def experimental(s: dict) -> StudyOutput:
         "S3.6 LQR-PID",
         "Cited LQR-PID gains of Section 3.6 (pole at 6x the dominant LQR pole)",
         ["Case", "Kp", "Ki", "Kd"],
-        [["Position (3.139)"] + [{"claim": f"S3.6/position/lqrpid/{g}"} for g in
-                                 ("Kp", "Ki", "Kd")],
-         ["Velocity (3.144)", {"claim": "S3.6/velocity/lqrpid/Kp"},
-          {"claim": "S3.6/velocity/lqrpid/Ki"}, {"claim": "S3.6/velocity/lqrpid/Kd"}]],
+        [["Position (3.139)", *pos_cells], ["Velocity (3.144)", *vel_cells]],
         notes=(
             "The printed gains are the same (2.1, 3.5, 1) for both cases and for the LQG "
             "velocity design (ERRATA: copied between cases).  Position: "
@@ -451,7 +459,7 @@ def experimental(s: dict) -> StudyOutput:
 
     # ---- simulated counterparts ----
     sims = simulate_cases(s)
-    simset = pick(s, "sim_gains", "sim_reference", "sim_horizon", "sim_dt",
+    simset = s.pick("sim_gains", "sim_reference", "sim_horizon", "sim_dt",
                   "sim_voltage_limit", "sim_derivative", "sim_noise")
     rows = []
     for case, method in sims["cases"]:

@@ -26,7 +26,8 @@ from numeric.indices import performance_indices
 from numeric.lqg import lqg
 from numeric.lqr import lqr
 from reports import content
-from reports.study import StudyOutput, decimate, pick, setting, study
+from reports.kit import Claims, panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 SETTINGS = {
     "model": setting(
@@ -70,15 +71,16 @@ def square_wave(t, amplitude: float, period: float):
     return np.where((t % period) < period / 2, amplitude, -amplitude)
 
 
-def designs(s: dict) -> dict:
+def designs(s: Settings) -> dict:
     """LQR, LQG and the two SIMO QRAWCP PID pairs at Table B.1 (corrected model)."""
+    s = Settings.of(s)
     A, B, C, _ = nrips.linear_model()
-    Q, R = np.eye(4), np.eye(1) * s["weights"]["value"]["R"]
+    Q, R = np.eye(4), np.eye(1) * s.weights["R"]
     K, _, rpoles = lqr(A, B, Q, R)
-    W = np.eye(1) * s["lqg_noise"]["value"]["W"]
-    V = np.eye(2) * s["lqg_noise"]["value"]["V"]
+    W = np.eye(1) * s.lqg_noise["W"]
+    V = np.eye(2) * s.lqg_noise["V"]
     g = lqg(A, B, C, Q, R, W, V)
-    mult = s["lam_rule"]["value"]
+    mult = s.lam_rule
     out = {"A": A, "B": B, "C": C, "K": np.asarray(K), "lqr_poles": np.asarray(rpoles),
            "lqg": g, "Q": Q, "R": R}
     for name, poles in (("lqrpid", np.asarray(rpoles)), ("lqgpid", g.compensator_poles)):
@@ -88,12 +90,13 @@ def designs(s: dict) -> dict:
     return out
 
 
-def simulations(s: dict, d: dict) -> dict:
+def simulations(s: Settings, d: dict) -> dict:
     """The four controllers on the nonlinear RIPS (one batch)."""
-    dt = s["sample_time"]["value"]
-    t = np.arange(0.0, s["horizon"]["value"] + dt / 2, dt)
-    ref = s["reference"]["value"]
-    Nf = s["derivative_filter"]["value"]
+    s = Settings.of(s)
+    dt = s.sample_time
+    t = np.arange(0.0, s.horizon + dt / 2, dt)
+    ref = s.reference
+    Nf = s.derivative_filter
     g = d["lqg"]
     ctrls = [
         nrips.observer(d["A"], d["B"], d["C"], g.K, g.L, label="proposed (LQG)"),
@@ -103,11 +106,11 @@ def simulations(s: dict, d: dict) -> dict:
         nrips.pid_pair([d["lqrpid"]["gains"][k] for k in nrips.GAIN_NAMES], N=Nf,
                        label="LQR-PID pair"),
     ]
-    noise = s["noise"]["value"]
+    noise = s.noise
     res = nrips.simulate(
-        ctrls, t, [0.0, s["alpha0"]["value"], 0.0, 0.0],
+        ctrls, t, [0.0, s.alpha0, 0.0, 0.0],
         lambda tt: square_wave(tt, ref["amplitude"], ref["period"]),
-        u_limit=s["u_limit"]["value"], noise_std=(noise["std"], noise["std"]),
+        u_limit=s.u_limit, noise_std=(noise["std"], noise["std"]),
         seed=noise["seed"])
     res["upright"] = [bool(np.all(np.isfinite(x)) and np.max(np.abs(x[:, 1])) < np.pi / 2)
                       for x in res["x"]]
@@ -123,28 +126,20 @@ def simulations(s: dict, d: dict) -> dict:
 
 
 def _figure(out, fig_id, title, res, b):
-    t = res["t"]
-    x = res["x"][b]
-    xr, yr = decimate(t, res["r"])
-    xa, ya = decimate(t, x[:, 0])
-    xp, yp = decimate(t, x[:, 1])
-    xu, yu = decimate(t, res["u"][b])
+    t, x = res["t"], res["x"][b]
     out.figure(fig_id, title, [
-        {"title": "(a) rotary arm", "xlabel": "t (s)", "ylabel": "theta (rad)",
-         "series": [{"label": "reference", "x": xr, "y": yr, "style": "--"},
-                    {"label": "theta", "x": xa, "y": ya, "style": "-"}]},
-        {"title": "(b) pendulum angle", "xlabel": "t (s)", "ylabel": "alpha (rad)",
-         "series": [{"label": "alpha", "x": xp, "y": yp, "style": "-"}]},
-        {"title": "(c) control signal", "xlabel": "t (s)", "ylabel": "V_m (V)",
-         "series": [{"label": "V_m", "x": xu, "y": yu, "style": "-"}]},
+        panel("(a) rotary arm", "t (s)", "theta (rad)",
+              [series(t, res["r"], "reference", "--"), series(t, x[:, 0], "theta")]),
+        panel("(b) pendulum angle", "t (s)", "alpha (rad)", [series(t, x[:, 1], "alpha")]),
+        panel("(c) control signal", "t (s)", "V_m (V)", [series(t, res["u"][b], "V_m")]),
     ], layout=[1, 3], note="Simulation, not a measurement: the nonlinear Euler-Lagrange model "
                            "at Table B.1, square-wave arm reference, +-10 V, seeded noise "
                            "(settings in the ledger).")
 
 
-def _model_claims(out: StudyOutput, s: dict) -> list[dict]:
+def _model_claims(out: StudyOutput, s: Settings) -> list[dict]:
     rows = drips.compare_printed()
-    st = pick(s, "model")
+    st = s.pick("model")
     for r in rows:
         if r["equation"] not in ("3.145", "3.146"):
             continue
@@ -157,21 +152,22 @@ def _model_claims(out: StudyOutput, s: dict) -> list[dict]:
 
 @study("ch3", "rips", title="3.6.3 Case 3: Rotary inverted pendulum system (RIPS)",
        settings=SETTINGS)
-def rips(s: dict) -> StudyOutput:
+def rips(s: Settings) -> StudyOutput:
     out = StudyOutput()
     # ---- Table B.1 ---------------------------------------------------------------------
     tb = nrips.table_b_1()
+    tb1, t39 = Claims(out, "TB.1"), Claims(out, "T3.9")
     table_rows = []
     for name, sym, desc, text, unit in drips.TABLE_B_1_ROWS:
         if name in ("Jr", "Jp"):
             table_rows.append([sym, desc, f"{text} = {tb[name]:.6g}", unit])
         else:  # echoed from the parameters the model uses; the others are rendered as printed
             used = name in tb
-            out.value(f"TB.1/{name}", float(tb[name]) if used else float(text),
-                      settings=pick(s, "model"), basis="input",
-                      note="the value the model uses (numeric.rips.table_b_1)" if used else
-                           "not used by the model (rendered as printed)")
-            table_rows.append([sym, desc, {"claim": f"TB.1/{name}"}, unit])
+            cell = tb1.value(name, float(tb[name]) if used else float(text),
+                             settings=s.pick("model"), basis="input",
+                             note="the value the model uses (numeric.rips.table_b_1)" if used
+                             else "not used by the model (rendered as printed)")
+            table_rows.append([sym, desc, cell, unit])
     out.table("Table B.1", "Quanser Qube servo2 setup parameters",
               ["Symbol", "Description", "Value", "Units"], table_rows,
               notes="Input data.  The model uses R_m, k_t, k_m, M_r, L_r, M_p, L_p and the "
@@ -196,7 +192,7 @@ def rips(s: dict) -> StudyOutput:
                for r in rows if r["equation"].startswith("B.")])
     # ---- designs ---------------------------------------------------------------------
     d = designs(s)
-    wst = pick(s, "weights")
+    wst = s.pick("weights")
     Qd = np.diag(d["Q"])  # the weights the LQR/LQG designs use
     for i in range(4):
         out.value(f"S3.6/rips/lqr/Q{i + 1}{i + 1}", float(Qd[i]), settings=wst, basis="input")
@@ -221,19 +217,19 @@ def rips(s: dict) -> StudyOutput:
                     "gains (one gain is free).")
     # ---- simulations -------------------------------------------------------------------
     res = simulations(s, d)
-    sst = pick(s, *_SIM)
+    sst = s.pick(*_SIM)
     keys = (("proposed", 0), ("lqrpid", 1))
     for key, b in keys:
         idx = res["indices"][b]
         for sig in ("alpha", "theta"):
             for k in ("ISE", "IAE", "ITSE", "ITAE"):
                 val = None if idx is None else float(idx[sig][k])
-                out.value(f"T3.9/{key}/{sig}/{k}", val, settings=sst,
+                t39.value((key, sig, k), val, settings=sst,
                           note="simulation, not a measurement" + (
                               "" if idx is not None else ": the pendulum falls"))
     t9 = []
     for key, label in (("proposed", "Proposed (LQG)"), ("lqrpid", "LQR-PID (LQR)")):
-        t9.append([label] + [{"claim": f"T3.9/{key}/{sig}/{k}"} for sig in ("alpha", "theta")
+        t9.append([label] + [t39.cell(key, sig, k) for sig in ("alpha", "theta")
                              for k in ("ISE", "IAE", "ITSE", "ITAE")])
     for b, label in ((2, "LQG-QRAWCP PID pair (not in the thesis's table)"),
                      (3, "LQR-PID pair (not in the thesis's table)")):

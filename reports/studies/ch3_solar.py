@@ -51,7 +51,8 @@ from numeric.signals import disturbance_3_103
 from numeric.simulate import PID, simulate
 from numeric.stepspecs import step_specs
 from reports import content
-from reports.study import StudyOutput, decimate, pick, setting, study
+from reports.kit import Claims, panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch3"
 
@@ -247,20 +248,20 @@ def design_chain(params: dict = PARAMS) -> dict:
 # --- simulations ---------------------------------------------------------------------------------
 
 
-def controllers(settings: dict, qrawcp_gains) -> dict:
+def controllers(settings: Settings, qrawcp_gains) -> dict:
     """The four PIDs of Table 3.3 with the loop settings (saturation, derivative, filter)."""
-    sat = settings["saturation"]["value"]
+    sat = settings.saturation
     lim = {} if sat is None else {"u_min": -float(sat), "u_max": float(sat)}
     gains = {"QRAWCP": tuple(qrawcp_gains), **QUOTED_GAINS}
     return {
-        m: PID(*gains[m], N=settings["derivative_filter"]["value"],
-               derivative=settings["derivative"]["value"],
-               anti_windup=settings["anti_windup"]["value"], **lim)
+        m: PID(*gains[m], N=settings.derivative_filter,
+               derivative=settings.derivative,
+               anti_windup=settings.anti_windup, **lim)
         for m in METHODS
     }
 
 
-def responses(settings: dict, qrawcp_gains, params: dict = PARAMS) -> dict:
+def responses(settings: Settings, qrawcp_gains, params: dict = PARAMS) -> dict:
     """One batched simulation of every case of Section 3.4.2.
 
     Returns ``{"t": grid, case: {"y", "u", "e"}}`` with cases ``(method, plant, dist)`` for
@@ -268,9 +269,10 @@ def responses(settings: dict, qrawcp_gains, params: dict = PARAMS) -> dict:
     ``[nt]`` on ``t = 0 .. horizon_disturbance``.  The no-disturbance case cut at
     ``horizon_step`` is the step-response horizon (the simulation is causal).
     """
-    dt = float(settings["dt"]["value"])
-    T = max(float(settings["horizon_disturbance"]["value"]),
-            float(settings["horizon_step"]["value"]))
+    settings = Settings.of(settings)
+    dt = float(settings.dt)
+    T = max(float(settings.horizon_disturbance),
+            float(settings.horizon_step))
     nt = int(round(T / dt)) + 1
     t = np.arange(nt) * dt
     pl = plants(params)
@@ -335,27 +337,21 @@ def reference_step_specs(t, y, r: float = 1.0, band: float = 0.02) -> dict:
 # --- figures -----------------------------------------------------------------------------------
 
 
-def _series(t, y, label, style="-"):
-    xs, ys = decimate(t, y, MAX_POINTS)
-    return {"label": label, "x": xs, "y": ys, "style": style}
-
-
 STYLES = {"QRAWCP": "-", "PSO": "--", "FFA": "-.", "CSA": ":"}
 
 
-def _panel(title, ylabel, series, xlim):
-    return {"title": title, "xlabel": "t (s)", "ylabel": ylabel, "series": series,
-            "xlim": list(xlim)}
+def _panel(title, ylabel, lines, xlim):
+    return panel(title, "t (s)", ylabel, lines, xlim=list(xlim))
 
 
 def _response_panels(sims, plant_case, dist, T, letter=("a", "b")):
     t = sims["t"]
     m = t <= T + 1e-12
-    ys = [_series(t[m], sims[(k, plant_case, dist)]["y"][m], LABELS[k], STYLES[k])
+    ys = [series(t[m], sims[(k, plant_case, dist)]["y"][m], LABELS[k], STYLES[k], n=MAX_POINTS)
           for k in METHODS]
-    us = [_series(t[m], sims[(k, plant_case, dist)]["u"][m], LABELS[k], STYLES[k])
+    us = [series(t[m], sims[(k, plant_case, dist)]["u"][m], LABELS[k], STYLES[k], n=MAX_POINTS)
           for k in METHODS]
-    ys.append(_series(t[m], np.ones(int(m.sum())), "reference", "k:"))
+    ys.append(series(t[m], np.ones(int(m.sum())), "reference", "k:", n=MAX_POINTS))
     where = "" if plant_case == "nominal" else f", {PLANT_LABELS[plant_case]} plant"
     return [
         _panel(f"({letter[0]}) output theta_y{where}", "theta_y (rad)", ys, (0, T)),
@@ -372,28 +368,29 @@ def _fmt(x, digits=6):
 
 @study("ch3", "solar-tracker", title="3.4 Comprehensive analysis for solar tracker system",
        settings=SETTINGS)
-def solar_tracker(settings: dict) -> StudyOutput:
+def solar_tracker(settings: Settings) -> StudyOutput:
     out = StudyOutput()
     S = settings
+    ids = {tab: Claims(out, tab) for tab in ("T3.2", "T3.3", "T3.4", "T3.5", "T3.6", "T3.7")}
 
     # ---- Table 3.2 and (3.109): the inputs --------------------------------------------------
     for k in TABLE_3_2:
-        out.value(f"T3.2/{k}", PARAMS[k], note="input data (the value the model uses)",
+        ids["T3.2"].value(k, PARAMS[k], note="input data (the value the model uses)",
                   basis="input")
     out.table(
         "Table 3.2", "Parameters of sun tracker system", ["Parameter", "Value", "Unit"],
-        [[desc, {"claim": f"T3.2/{k}"}, unit] for k, (desc, _, unit) in TABLE_3_2.items()],
+        [[desc, ids["T3.2"].cell(k), unit] for k, (desc, _, unit) in TABLE_3_2.items()],
         notes="Input data; the model's values are the claims' regenerated values.",
     )
     out.artifact("Table 3.2", "rendered-input", "parameter table (input data)")
     for f, side in ((0.5, "lower"), (1.5, "upper")):
         pp = perturbed(PARAMS, f)
         for k in PERTURBED:
-            out.value(f"S3.4/bounds/{k}/{side}", pp[k], settings=pick(S, "perturbation"))
+            out.value(f"S3.4/bounds/{k}/{side}", pp[k], settings=S.pick("perturbation"))
 
     # ---- design chain (3.88)-(3.102) ----------------------------------------------------------
     dc = design_chain(PARAMS)
-    ds = pick(S, "lqr_realisation")
+    ds = S.pick("lqr_realisation")
     K = dc["K_l"]
     for i in range(3):  # printed in reverse order: K_l = [k3, k2, k1]
         out.value(f"S3.4/K_l/{i + 1}", K[2 - i], settings=ds,
@@ -402,7 +399,7 @@ def solar_tracker(settings: dict) -> StudyOutput:
                        "the states)")
     for i in range(3):
         out.value(f"S3.4/lambda{i + 1}", dc["lqr_poles"][i], settings=ds)
-    ls = pick(S, "lqr_realisation", "lambda4")
+    ls = S.pick("lqr_realisation", "lambda4")
     ap = "as-printed-formula"  # regenerated = the printed (3.95) chain, corrected beside it
     out.value("S3.4/lambda4", dc["lam4"], corrected=dc["lam4_corrected"], settings=ls,
               note="as printed: -(c2 + b2/b1); corrected (exact s^3 match): c2 - b2/b1 = k3 > 0",
@@ -419,14 +416,14 @@ def solar_tracker(settings: dict) -> StudyOutput:
 
     # ---- Table 3.3 -----------------------------------------------------------------------------
     for name, g in zip(("Kp", "Ki", "Kd"), dc["gains"], strict=True):
-        out.value(f"T3.3/QRAWCP/{name}", g, settings=ls, basis=ap)  # the S3.4 gains
+        ids["T3.3"].value(("QRAWCP", name), g, settings=ls, basis=ap)  # the S3.4 gains
     for m in QUOTED_GAINS:
         for name in ("Kp", "Ki", "Kd"):
-            out.value(f"T3.3/{m}/{name}", None, basis="input",
+            ids["T3.3"].value((m, name), None, basis="input",
                       note="quoted from [35]; used as an input of the simulations")
     out.table(
         "Table 3.3", "PID controller parameters", ["Method", "K_p", "K_i", "K_d"],
-        [[LABELS[m]] + [{"claim": f"T3.3/{m}/{n}"} for n in ("Kp", "Ki", "Kd")]
+        [[LABELS[m]] + [ids["T3.3"].cell(m, n) for n in ("Kp", "Ki", "Kd")]
          for m in METHODS],
         notes="QRAWCP: regenerated by the design chain; PSO/FFA/CSA: quoted from [35].",
     )
@@ -434,14 +431,14 @@ def solar_tracker(settings: dict) -> StudyOutput:
     # ---- simulations ---------------------------------------------------------------------------
     sims = responses(S, dc["gains"], PARAMS)
     t = sims["t"]
-    T1 = float(S["horizon_step"]["value"])
-    T5 = float(S["horizon_disturbance"]["value"])
+    T1 = float(S.horizon_step)
+    T5 = float(S.horizon_disturbance)
     m1 = t <= T1 + 1e-12
     m5 = t <= T5 + 1e-12
     sim_set = ("saturation", "derivative", "derivative_filter", "anti_windup", "dt")
 
     # Table 3.4 (step specs, horizon_step)
-    ss = pick(S, *sim_set, "horizon_step", "step_specs")
+    ss = S.pick(*sim_set, "horizon_step", "step_specs")
     yq = np.array([sims[(m, "nominal", "none")]["y"][m1] for m in METHODS])
     last = step_specs(t[m1], yq, unsettled="nan")  # the y(T)-relative convention, for notes
     for j, m in enumerate(METHODS):
@@ -457,12 +454,12 @@ def solar_tracker(settings: dict) -> StudyOutput:
             if k == "ts" and not math.isfinite(sp[k]):
                 note = (f"not settled within the {T1:g} s horizon: |r - y(T)| = "
                         f"{_fmt(sp['ess'], 4)} > 2 %")
-            out.value(f"T3.4/{m}/{k}", sp[k] if math.isfinite(sp[k]) else None,
+            ids["T3.4"].value((m, k), sp[k] if math.isfinite(sp[k]) else None,
                       settings=ss, note=note)
     out.table(
         "Table 3.4", "Output response of system",
         ["Method", "t_r (s)", "t_s (s)", "M_p", "A_tp", "t_p (s)", "e_ss"],
-        [[LABELS[m]] + [{"claim": f"T3.4/{m}/{k}"} for k in SPECS] for m in METHODS],
+        [[LABELS[m]] + [ids["T3.4"].cell(m, k) for k in SPECS] for m in METHODS],
         notes=(f"Unit step, nominal plant, horizon {T1:g} s; specs relative to r = 1. The "
                "PSO/FFA/CSA rows print M_p in percent (100 (A_tp - 1)), the QRAWCP row as a "
                "fraction."),
@@ -476,39 +473,39 @@ def solar_tracker(settings: dict) -> StudyOutput:
     for m in METHODS:
         rob = loop_robustness(*pid_loop(*pl["nominal"], *gains[m]))
         for k in MARGINS:
-            out.value(f"T3.5/{m}/{k}", rob[key[k]], settings=pick(S, "derivative_filter"),
+            ids["T3.5"].value((m, k), rob[key[k]], settings=S.pick("derivative_filter"),
                       note="" if rob["closed_loop_stable"] else "closed loop unstable")
     out.table(
         "Table 3.5", "Loop robustness of PID compensated system",
         ["Method", "GM (dB)", "w_gc (rad/s)", "PM (deg)", "w_pc (rad/s)", "||S||_inf",
          "DM (s)"],
-        [[LABELS[m]] + [{"claim": f"T3.5/{m}/{k}"} for k in MARGINS] for m in METHODS],
+        [[LABELS[m]] + [ids["T3.5"].cell(m, k) for k in MARGINS] for m in METHODS],
         notes="L(s) = G(s) C(s) (3.105), nominal plant, ideal derivative; DM (3.106).",
     )
 
     # Tables 3.6 and 3.7 (integral indices)
     for tab, dist, mask, hz in (("T3.6", "none", m1, "horizon_step"),
                                 ("T3.7", "input", m5, "horizon_disturbance")):
-        st = pick(S, *sim_set, hz, "perturbation", *(("disturbance",) if dist == "input" else ()))
+        st = S.pick(*sim_set, hz, "perturbation", *(("disturbance",) if dist == "input" else ()))
         e = np.array([sims[(m, p, dist)]["e"][mask] for p in PLANT_CASES for m in METHODS])
         ix = performance_indices(t[mask], e)
         j = 0
         for p in PLANT_CASES:
             for m in METHODS:
                 for k in INDICES:
-                    out.value(f"{tab}/{m}/{p}/{k}", ix[k][j], settings=st)
+                    ids[tab].value((m, p, k), ix[k][j], settings=st)
                 j += 1
     cols = ["Method"] + [f"{k} ({c})" for c in PLANT_CASES for k in INDICES]
     out.table(
         "Table 3.6", "Integral performance indices for +-50 % perturbation without disturbance",
-        cols, [[LABELS[m]] + [{"claim": f"T3.6/{m}/{p}/{k}"} for p in PLANT_CASES
+        cols, [[LABELS[m]] + [ids["T3.6"].cell(m, p, k) for p in PLANT_CASES
                               for k in INDICES] for m in METHODS],
         notes=f"Unit step, horizon {T1:g} s; lower/upper: every parameter but N x0.5/x1.5.",
     )
     out.table(
         "Table 3.7", "Integral performance indices for +-50 % perturbation with input "
         "disturbance", cols,
-        [[LABELS[m]] + [{"claim": f"T3.7/{m}/{p}/{k}"} for p in PLANT_CASES
+        [[LABELS[m]] + [ids["T3.7"].cell(m, p, k) for p in PLANT_CASES
                         for k in INDICES] for m in METHODS],
         notes=f"Unit step and d(t) (3.103) at the plant input, horizon {T5:g} s.",
     )
@@ -518,10 +515,9 @@ def solar_tracker(settings: dict) -> StudyOutput:
     # ---- figures ---------------------------------------------------------------------------------
     out.figure("Figure 3.7", "Step responses of system with PID without disturbance",
                _response_panels(sims, "nominal", "none", T1))
-    xd, yd = decimate(t[m5], sims["d"][m5], MAX_POINTS)
     out.figure("Figure 3.8", "Disturbance (d(t)) applied to system",
-               [_panel("d(t) (3.103)", "d(t)", [{"label": "d(t)", "x": xd, "y": yd,
-                                                  "style": "-"}], (0, T5))])
+               [_panel("d(t) (3.103)", "d(t)", [series(t[m5], sims["d"][m5], "d(t)",
+                                                       n=MAX_POINTS)], (0, T5))])
     out.figure("Figure 3.9", "Step responses of system with input disturbance",
                _response_panels(sims, "nominal", "input", T5))
     out.figure("Figure 3.10", "Step responses of system with output disturbance",

@@ -40,14 +40,13 @@ import numpy as np
 
 from numeric import qrawcp, sbl, tuning
 from numeric.adaptive import AdaptiveResult, simulate_adaptive
-from numeric.indices import baseline_share, performance_indices
+from numeric.indices import baseline_share
 from numeric.simulate import PID, closed_loop_tf
 from reports import content
-from reports.study import StudyOutput, decimate, pick, setting, study
+from reports.kit import INDICES, claim, divergence_bound, indices, panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch4"
-
-INDICES = ("ISE", "IAE", "ITSE", "ITAE")
 
 #: (4.15) flexible robotic arm: zero, pole 0.0325, quadratic s^2 + 2.57 s + 6.667.
 EX1_NUM = [1.0, 500.0]
@@ -105,6 +104,9 @@ SETTINGS = {
                           "no value)"),
     "w0": setting(1.0, "ERRATA: implied initial weights 1 (the start is the fixed sum)"),
     "eps": setting(1e-6, "regularised division x y/(y^2 + eps^2) of the ratio of rates (ERRATA)"),
+    "divergence_bound": divergence_bound(
+        1e6, "a run whose error is non-finite or beyond 1e6 at some sample diverged: its indices "
+             "are unbounded (inf in Tables 4.1, 4.2)"),
     "ex1_dt": setting(1e-3, "ERRATA: one update per 1 ms sample"),
     "ex1_horizon": setting(20.0, "not printed; the candidates settle within 20 s"),
     "ex1_N": setting(100.0, "derivative filter N of every candidate (not printed)"),
@@ -164,8 +166,8 @@ def sbl_point(num, den, kd, scale):
 
 
 @functools.lru_cache(maxsize=4)
-def _candidates(ex: str, key: tuple) -> dict:
-    s = dict(key)
+def _candidates(ex: str, key: str) -> dict:
+    s = Settings.from_key(key)
     if ex == "ex1":
         static = [float(np.polyval(EX1_NUM, 0.0))]  # the all-pole part (setting ex1_lqr_plant)
         d = qrawcp.design(static, EX1_DEN, q=s["ex1_lqr_q"], lam_rule=s["ex1_lqr_rule"])
@@ -182,23 +184,10 @@ def _candidates(ex: str, key: tuple) -> dict:
             "ZN": (zn["Kp"], zn["Ki"], zn["Kd"]), "_lam": d.lam, "_Ku": ku, "_Tu": tu}
 
 
-def _freeze(settings: dict) -> tuple:
-    def fz(v):
-        return tuple(v) if isinstance(v, list) else v
-    return tuple(sorted((k, fz(v["value"])) for k, v in settings.items()))
-
-
-def _indices(t, e) -> dict | None:
-    if not np.all(np.isfinite(e)) or np.max(np.abs(e)) > 1e6:
-        return None
-    d = performance_indices(t, e)
-    return {k: float(d[k]) for k in INDICES}
-
-
-def run_example(ex: str, settings: dict) -> dict:
+def run_example(ex: str, settings: Settings) -> dict:
     """Candidates, each alone, the fixed sum and the adaptive run of example ``ex``."""
-    s = {k: v["value"] for k, v in settings.items()}
-    cands = _candidates(ex, _freeze(settings))
+    s = Settings.of(settings)
+    cands = _candidates(ex, s.key())
     num, den = (EX1_NUM, EX1_DEN) if ex == "ex1" else (EX2_NUM, EX2_DEN)
     dt, hor, N = s[f"{ex}_dt"], s[f"{ex}_horizon"], s[f"{ex}_N"]
     t = np.linspace(0.0, hor, int(round(hor / dt)) + 1)
@@ -213,9 +202,9 @@ def run_example(ex: str, settings: dict) -> dict:
     variants = _modified_runs((num, den), pids, t, s)
     variants["raw"] = runs["proposed"]
     runs["modified"] = variants["mod_guard"]
-    idx = {n: _indices(t, r.e[0]) for n, r in runs.items()}
+    idx = {n: indices(t, r.e[0], bound=s.divergence_bound) for n, r in runs.items()}
     return {"t": t, "cands": cands, "names": names, "runs": runs, "idx": idx,
-            "variants": variants}
+            "variants": variants, "bound": s.divergence_bound}
 
 
 #: the boundedness comparison of the baseline section: key -> (role, policy, alpha setting,
@@ -230,14 +219,14 @@ VARIANTS = {
 }
 
 
-def variant_label(key: str, s: dict) -> str:
+def variant_label(key: str, s: Settings) -> str:
     """``"<policy>, alpha = <a>, guard|no guard<role>"`` of a :data:`VARIANTS` key (settings
     values ``s``)."""
     role, pol, a, guard = VARIANTS[key]
     return f"{pol}, alpha = {s[a]:g}, {'guard' if guard else 'no guard'}{role}"
 
 
-def modified_description(s: dict) -> str:
+def modified_description(s: Settings) -> str:
     """The modified policy's settings in words (settings values ``s``)."""
     lo, hi = s["modified_clip"]
     return (f"alpha {s['modified_alpha']:g}, median window {s['modified_median_window']}, "
@@ -252,7 +241,7 @@ def _case(r: AdaptiveResult, b: int) -> AdaptiveResult:
                           settings=r.settings)
 
 
-def _modified_runs(plant, pids, t, s: dict) -> dict:
+def _modified_runs(plant, pids, t, s: Settings) -> dict:
     """The :data:`VARIANTS` other than ``raw`` (three calls: a guard and a policy cannot be
     batched, the learning rates can)."""
     mod = dict(policy="modified", median_window=s["modified_median_window"],
@@ -286,13 +275,13 @@ def bounded(r: AdaptiveResult, bound: float = Y_BOUND) -> dict:
             "w_end": [float(v) for v in w[:, -1]], "e_end": float(r.e[0, -1])}
 
 
-def guard_box_max_re(ex: str, settings: dict, n: int = 11) -> float:
+def guard_box_max_re(ex: str, settings: Settings, n: int = 11) -> float:
     """Largest real part of the closed-loop poles (:func:`numeric.simulate.closed_loop_tf`, the
     polynomial oracle) over the frozen-weight loops ``sum_n w_n C_n`` with every ``w_n`` on an
     ``n``-point grid of the guard ``modified_clip`` (the candidates share N, so the mix is one
     PID with the weighted gains).  Negative: every frozen loop in the box is stable."""
-    s = {k: v["value"] for k, v in settings.items()}
-    cands = _candidates(ex, _freeze(settings))
+    s = Settings.of(settings)
+    cands = _candidates(ex, s.key())
     num, den = (EX1_NUM, EX1_DEN) if ex == "ex1" else (EX2_NUM, EX2_DEN)
     G = np.array([cands[n] for n in EX[ex]["rows"] if n != "proposed"], dtype=float)
     lo, hi = s["modified_clip"]
@@ -306,7 +295,7 @@ def guard_box_max_re(ex: str, settings: dict, n: int = 11) -> float:
 
 
 def _used(ex: str) -> list[str]:
-    common = ["alpha", "w0", "eps"]
+    common = ["alpha", "w0", "eps", "divergence_bound"]
     return common + sorted(k for k in SETTINGS if k.startswith(ex + "_"))
 
 
@@ -316,16 +305,15 @@ def _fmt(x) -> str:
 
 @study(CHAPTER, "examples", title="4.3 Illustrative examples (adaptive policy)",
        settings=SETTINGS)
-def illustrative_examples(settings: dict) -> StudyOutput:
+def illustrative_examples(settings: Settings) -> StudyOutput:
     out = StudyOutput()
     for cid, v in plant_data().items():
         out.value(cid, v, basis="input",
                   note="printed plant data, read back from the plant the study simulates")
     baseline_rows = []
-    sv = {k: v["value"] for k, v in settings.items()}
     for ex, spec in EX.items():
         res = run_example(ex, settings)
-        used = pick(settings, *_used(ex))
+        used = settings.pick(*_used(ex))
         idx = res["idx"]
         tab = "T4.1" if ex == "ex1" else "T4.2"
         rows = []
@@ -341,14 +329,14 @@ def illustrative_examples(settings: dict) -> StudyOutput:
                         "non-finite): the index is unbounded")
                 # a diverged run is a computed result (an unbounded index), not missing data
                 out.value(cid, math.inf if val is None else val, settings=used, note=note)
-                cells.append({"claim": cid})
+                cells.append(claim(cid))
             rows.append(cells)
         out.table(spec["table"], f"Performance indices for example {ex[-1]} (unit step; "
                   "extra rows, not printed: the modified policy of 4.4 and, last, the fixed-sum "
                   "baseline)",
                   ["Method", *INDICES], rows,
                   notes="Candidates reconstructed (settings); indices (2.32) over the horizon; "
-                        f"modified policy: {modified_description(sv)} (settings modified_*); "
+                        f"modified policy: {modified_description(settings)} (settings modified_*); "
                         "'diverged' = unbounded.")
         out.artifact(spec["table"], "regenerated")
         # the qualitative claim of the text: the proposed policy has the least value of all four
@@ -363,7 +351,7 @@ def illustrative_examples(settings: dict) -> StudyOutput:
                   f"example {ex[-1]} (not printed)", ["Candidate", "Kp", "Ki", "Kd"], gains)
         _figures(out, ex, spec, res)
         baseline_rows.append((ex, res, guard_box_max_re(ex, settings)))
-    _baseline_section(out, baseline_rows, sv)
+    _baseline_section(out, baseline_rows, settings)
     return out
 
 
@@ -372,34 +360,24 @@ def _figures(out: StudyOutput, ex: str, spec: dict, res: dict) -> None:
     order = list(res["names"]) + ["sum", "proposed", "modified"]
     style = {"sum": "--", "proposed": "-", "modified": "-."}
 
-    def series(sig):
-        ss = []
-        for n in order:
-            y = sig(runs[n])
-            if not np.all(np.isfinite(y)):
-                continue
-            x, yy = decimate(t, y)
-            ss.append({"label": spec["labels"][n], "x": x, "y": yy, "style": style.get(n, ":")})
-        return ss
+    def lines(sig):  # the finite runs
+        return [series(t, sig(runs[n]), spec["labels"][n], style.get(n, ":")) for n in order
+                if np.all(np.isfinite(sig(runs[n])))]
 
-    out_panel = {"title": "output", "xlabel": "t (s)", "ylabel": "theta_y",
-                 "series": [{"label": "reference", "x": [0.0, float(t[-1])], "y": [1.0, 1.0],
-                             "style": "k-"}] + series(lambda r: r.y[0])}
+    out_panel = panel("output", "t (s)", "theta_y", [
+        series([0.0, float(t[-1])], [1.0, 1.0], "reference", "k-"), *lines(lambda r: r.y[0])])
     out.figure(spec["figs"][0], f"Output response for example {ex[-1]}", [out_panel],
                note="Reconstructed candidates; diverged runs are omitted; dash-dot: the "
                     "modified policy of 4.4 (not printed).")
-    ctl = {"title": "(a) control signal i(t)", "xlabel": "t (s)", "ylabel": "i",
-           "series": series(lambda r: r.i[0])}
+    ctl = panel("(a) control signal i(t)", "t (s)", "i", lines(lambda r: r.i[0]))
     wser = []
     for key, tag, sty in (("proposed", "", "-"), ("modified", ", modified (4.4)", "-.")):
         w = runs[key].w[0]
         if res["idx"][key] is None or not np.all(np.isfinite(w)):  # diverged: omitted
             continue
-        for kk, n in enumerate(res["names"]):
-            x, yy = decimate(t, w[kk])
-            wser.append({"label": f"w{kk + 1} ({spec['labels'][n]}){tag}", "x": x, "y": yy,
-                         "style": sty})
-    wpanel = {"title": "(b) weights", "xlabel": "t (s)", "ylabel": "w", "series": wser}
+        wser += [series(t, w[kk], f"w{kk + 1} ({spec['labels'][n]}){tag}", sty)
+                 for kk, n in enumerate(res["names"])]
+    wpanel = panel("(b) weights", "t (s)", "w", wser)
     out.figure(spec["figs"][1], f"Control signal and weight response for example {ex[-1]}",
                [ctl, wpanel], note="Diverged runs are omitted; dash-dot: the modified policy of "
                                    "4.4 (not printed).")
@@ -407,7 +385,7 @@ def _figures(out: StudyOutput, ex: str, spec: dict, res: dict) -> None:
         out.artifact(f, "regenerated")
 
 
-def _baseline_section(out: StudyOutput, rows, s: dict) -> None:
+def _baseline_section(out: StudyOutput, rows, s: Settings) -> None:
     em = content.em
     table = []
     for ex, res, _ in rows:
@@ -438,7 +416,7 @@ def boundedness(res: dict) -> dict:
     out = {}
     for k, r in res["variants"].items():
         b = bounded(r)
-        ix = _indices(t, r.e[0]) if b["ok"] else None
+        ix = indices(t, r.e[0], bound=res["bound"]) if b["ok"] else None
         out[k] = {**b, "ISE": None if ix is None else ix["ISE"]}
     return out
 
@@ -448,7 +426,7 @@ def _weights(w) -> str:
                      for v in w)
 
 
-def _verdict(bd: dict, fs_ise, s: dict) -> str:
+def _verdict(bd: dict, fs_ise, s: Settings) -> str:
     """One sentence: does the modified policy alone, or the guard, keep the run bounded?"""
     def tell(k):
         b = bd[k]
@@ -471,7 +449,7 @@ def _rel(x, ref) -> str:
     return f" = {100 * (x / ref - 1):+.0f} % against the fixed sum's {ref:.4g}"
 
 
-def _boundedness(rows, s: dict) -> list[dict]:
+def _boundedness(rows, s: Settings) -> list[dict]:
     table, verdicts = [], []
     for ex, res, box in rows:
         bd = boundedness(res)

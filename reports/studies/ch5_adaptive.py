@@ -54,12 +54,13 @@ from numeric.adaptive import (
     band_limited_white_noise,
     simulate_adaptive_cips_designs,
 )
-from numeric.indices import fixed_sum_share, performance_indices
+from numeric.indices import fixed_sum_share
 from numeric.sbl import is_stabilising
 from reports import content
 from reports.cips_loops import GAIN_NAMES, GAINS, INDICES, TABLE_5_1, pids
 from reports.cips_loops import approx_coefficients as robust_approx
-from reports.study import StudyOutput, decimate, setting, study
+from reports.kit import divergence_bound, panel, regulation_indices, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch5"
 
@@ -92,12 +93,15 @@ HW_CASES = ("hw_nodist", "hw_push")
 #: variants of the hardware counterparts (one 40 s batch; the guarded run would need a second).
 HW_VARIANTS = ("proposed", "sum", "LQR", "SBL")
 SIGNALS = ("x", "theta")
-#: a run is called diverged when an output is non-finite or exceeds this (m or rad).
+#: the value of the setting ``divergence_bound`` (m or rad; also in the text of ``ensemble``).
 DIVERGED = 1e3
 #: weight trajectories are drawn while |w| stays below this (a diverging law leaves the scale).
 WEIGHT_PLOT_MAX = 100.0
 
 SETTINGS = {
+    "divergence_bound": divergence_bound(
+        DIVERGED, "a run diverged (its indices are unbounded) when an output (x or theta) is "
+                  "non-finite or beyond 1e3 (m, rad) at some sample"),
     "gravity": setting(9.81, "ERRATA: g = 9.81 reproduces the printed coefficients"),
     "actuator_gain": setting(15.0, "5.5.2.3: the DC-motor conversion factor 15 [1] on b1, b2"),
     "model": setting("exact linear (numeric.cips 'linearised', exact set, no friction)",
@@ -148,10 +152,6 @@ SETTINGS = {
         "disturbance K = 1 for each noise seed), in one batch; the fixed LQR-PID loop (alpha = "
         "0, Table 5.13) is checked at k = 4 against its nominal run"),
 }
-
-
-def _v(s: dict, name: str):
-    return s[name]["value"]
 
 
 def params() -> cips.Params:
@@ -242,43 +242,37 @@ def run_blend(t, *, alpha, w0, input_gain=1.0, input_delay=0, disturbance=0.0,
     return res
 
 
-def _diverged(y) -> bool:
-    return not np.all(np.isfinite(y)) or float(np.max(np.abs(y))) > DIVERGED
-
-
-def indices_of_run(t, y) -> dict | None:
+def indices_of_run(t, y, bound: float = DIVERGED) -> dict | None:
     """ISE, IAE, ITSE, ITAE of the regulation errors ``-x``, ``-θ`` (2.32); ``None`` when the run
-    diverged (an unbounded index)."""
-    if _diverged(y):
-        return None
-    return {sig: {q: float(v) for q, v in performance_indices(t, -y[j]).items() if q in INDICES}
-            for j, sig in enumerate(SIGNALS)}
+    diverged (an unbounded index; ``bound``: the setting ``divergence_bound``)."""
+    return regulation_indices(t, y, SIGNALS, bound=bound)
 
 
 def _grid(T: float, dt: float) -> np.ndarray:
     return np.linspace(0.0, T, int(round(T / dt)) + 1)
 
 
-def _variant_args(v: str, s: dict) -> tuple[float, list]:
-    return {"proposed": (_v(s, "alpha"), _v(s, "w0")), "guarded": (_v(s, "alpha"), _v(s, "w0")),
-            "sum": (0.0, _v(s, "w0")), "LQR": (0.0, [1.0, 0.0]),
+def _variant_args(v: str, s: Settings) -> tuple[float, list]:
+    return {"proposed": (s.alpha, s.w0), "guarded": (s.alpha, s.w0),
+            "sum": (0.0, s.w0), "LQR": (0.0, [1.0, 0.0]),
             "SBL": (0.0, [0.0, 1.0])}[v]
 
 
-def run_cases(s: dict, cases=FIG_CASES, variants=VARIANTS, *, horizon=None, theta0=None,
+def run_cases(s: Settings, cases=FIG_CASES, variants=VARIANTS, *, horizon=None, theta0=None,
               push=None, dt=None) -> dict:
     """Every (variant, case) run in two batches (unguarded, guarded): ``{(variant, case): run}``
     with ``run = {"t", "x", "theta", "i", "w", "diverged_at", "discarded", "idx", "d"}``; the
     disturbance case has one run per seed (``"dist"`` -> list)."""
-    T = horizon or _v(s, "horizon")
-    dt = dt or _v(s, "dt")
+    s = Settings.of(s)
+    T = horizon or s.horizon
+    dt = dt or s.dt
     t = _grid(T, dt)
-    th0 = _v(s, "theta0") if theta0 is None else theta0
+    th0 = s.theta0 if theta0 is None else theta0
     rows = []  # (variant, case, seed index, gain, delay, disturbance)
     for v in variants:
         for c in cases:
             if c == "dist":
-                for j, seed in enumerate(_v(s, "noise")["seeds"]):
+                for j, seed in enumerate(s.noise["seeds"]):
                     rows.append((v, c, j, *_case_input(s, c, t, dt, seed)))
                 continue
             rows.append((v, c, None, *_case_input(s, c, t, dt, push=push)))
@@ -291,7 +285,7 @@ def run_cases(s: dict, cases=FIG_CASES, variants=VARIANTS, *, horizon=None, thet
         for b, (v, c, j, *_rest) in enumerate(sel):
             run = {"t": t, "x": res.y[b, 0], "theta": res.y[b, 1], "i": res.i[b], "w": res.w[b],
                    "diverged_at": int(res.diverged_at[b]), "discarded": int(res.discarded[b]),
-                   "idx": indices_of_run(t, res.y[b]), "d": sel[b][5]}
+                   "idx": indices_of_run(t, res.y[b], s.divergence_bound), "d": sel[b][5]}
             if j is None:
                 runs[(v, c)] = run
             else:
@@ -299,21 +293,21 @@ def run_cases(s: dict, cases=FIG_CASES, variants=VARIANTS, *, horizon=None, thet
     return runs
 
 
-def _case_input(s: dict, c: str, t, dt: float, seed=None, push=None) -> tuple:
+def _case_input(s: Settings, c: str, t, dt: float, seed=None, push=None) -> tuple:
     """``(input gain, input delay in samples, disturbance [nt])`` of case ``c`` (the noise of
     ``seed`` for the disturbance case, the pulses of ``push`` for ``hw_push``)."""
     if c == "dist":
-        nz = _v(s, "noise")
+        nz = s.noise
         return 1.0, 0, band_limited_white_noise(t, nz["power"], nz["sample_time"], seed)
     d = np.zeros_like(t)
     if c == "hw_push":
         for tp in push["times"]:
             d = d + push["amplitude"] * ((t >= tp) & (t < tp + push["width"]))
-    delay = int(round(_v(s, "input_delay") / dt)) if c == "delay" else 0
-    return _v(s, "input_gains").get(c, 1.0), delay, d
+    delay = int(round(s.input_delay / dt)) if c == "delay" else 0
+    return s.input_gains.get(c, 1.0), delay, d
 
 
-def _run_rows(s: dict, t, rows: list, theta0, guarded: bool = False) -> AdaptiveResult:
+def _run_rows(s: Settings, t, rows: list, theta0, guarded: bool = False) -> AdaptiveResult:
     """One batch: ``rows`` = ``(variant, case, tag, gain, delay, disturbance)``, ``theta0``
     scalar or per row."""
     av = [_variant_args(r[0], s) for r in rows]
@@ -321,19 +315,20 @@ def _run_rows(s: dict, t, rows: list, theta0, guarded: bool = False) -> Adaptive
                      input_gain=np.array([r[3] for r in rows]),
                      input_delay=np.array([r[4] for r in rows]),
                      disturbance=np.stack([r[5] for r in rows]), theta0=theta0,
-                     N=_v(s, "derivative_filter")["N"], eps=_v(s, "eps"),
-                     clip=tuple(_v(s, "guard")) if guarded else None, cost=_v(s, "cost"))
+                     N=s.derivative_filter["N"], eps=s.eps,
+                     clip=tuple(s.guard) if guarded else None, cost=s.cost)
 
 
 # --- the ensemble of the rounding-sensitive raw law (issue 11 item 7) ------------------------
 
 
-def ensemble_plan(s: dict, cases=None) -> list[tuple]:
+def ensemble_plan(s: Settings, cases=None) -> list[tuple]:
     """The runs of the ensemble, ``(variant, case, seed, k)``: the raw law from θ(0) + k·step,
     k = -K..K (``k_max``; the disturbance case ``k_max_dist`` for each noise seed), and the
     check of the fixed LQR-PID loop at k = ``check.k`` (seed: the first)."""
-    e = _v(s, "ensemble")
-    seeds = _v(s, "noise")["seeds"]
+    s = Settings.of(s)
+    e = s.ensemble
+    seeds = s.noise["seeds"]
     plan = []
     for c in e["cases"] if cases is None else cases:
         K = e["k_max_dist"] if c == "dist" else e["k_max"]
@@ -345,21 +340,22 @@ def ensemble_plan(s: dict, cases=None) -> list[tuple]:
     return plan
 
 
-def run_ensemble(s: dict, cases=None) -> dict:
+def run_ensemble(s: Settings, cases=None) -> dict:
     """Every run of :func:`ensemble_plan` in one batch: ``{(variant, case): [member]}``,
     ``member = {"seed", "k", "theta0", "idx" (None: diverged), "peak_i", "run"}`` (``run``:
     the diagnosis of a diverged member, :func:`divergence`).  The same settings give the same
     members bit for bit (the batch is fixed by the plan)."""
-    e = _v(s, "ensemble")
-    dt = _v(s, "dt")
-    t = _grid(_v(s, "horizon"), dt)
+    s = Settings.of(s)
+    e = s.ensemble
+    dt = s.dt
+    t = _grid(s.horizon, dt)
     plan = ensemble_plan(s, cases)
     rows = [(v, c, seed, *_case_input(s, c, t, dt, seed)) for v, c, seed, _k in plan]
-    th0 = _v(s, "theta0") + e["theta0_step"] * np.array([k for *_r, k in plan], float)
+    th0 = s.theta0 + e["theta0_step"] * np.array([k for *_r, k in plan], float)
     res = _run_rows(s, t, rows, th0)
     out: dict = {}
     for b, (v, c, seed, k) in enumerate(plan):
-        idx = indices_of_run(t, res.y[b])
+        idx = indices_of_run(t, res.y[b], s.divergence_bound)
         run = {"t": t, "x": res.y[b, 0], "theta": res.y[b, 1], "w": res.w[b],
                "diverged_at": int(res.diverged_at[b]), "discarded": int(res.discarded[b])}
         out.setdefault((v, c), []).append(
@@ -376,14 +372,15 @@ def ensemble_stats(members: list[dict], sig: str, q: str) -> dict:
     return ensemble.stats(None if m["idx"] is None else m["idx"][sig][q] for m in members)
 
 
-def ensemble_note(s: dict, members: list[dict], sig: str, q: str) -> str:
+def ensemble_note(s: Settings, members: list[dict], sig: str, q: str) -> str:
     """The cell's note: how many runs diverge, the range and median over the bounded runs."""
-    e = _v(s, "ensemble")
+    s = Settings.of(s)
+    e = s.ensemble
     st = ensemble_stats(members, sig, q)
     seeds = list(dict.fromkeys(m["seed"] for m in members if m["seed"] is not None))
     ks = sorted({m["k"] for m in members})
     who = (f"seeds {seeds}, " if seeds else "") + (
-        f"theta(0) = {_v(s, 'theta0'):g} + k*{e['theta0_step']:g} rad, k = {ks[0]}..{ks[-1]}")
+        f"theta(0) = {s.theta0:g} + k*{e['theta0_step']:g} rad, k = {ks[0]}..{ks[-1]}")
     nominal = next((m for m in members if m["k"] == 0), members[0])
     return ensemble.describe(st, runs_of="the raw law", who=who,
                              diverged=f"diverged: {e['diverged']}", q=q, sig=sig,
@@ -391,11 +388,12 @@ def ensemble_note(s: dict, members: list[dict], sig: str, q: str) -> str:
                              unbounded=f" (k = 0: {nominal['run']})")
 
 
-def check_change(s: dict, ens: dict, runs: dict, c: str) -> float:
+def check_change(s: Settings, ens: dict, runs: dict, c: str) -> float:
     """The largest relative change of an index of the check variant (the fixed LQR-PID loop)
     from its nominal run (``runs``; disturbance: the first seed) to its perturbed ensemble run
     of case ``c`` (``inf`` if either diverged)."""
-    v = _v(s, "ensemble")["check"]["variant"]
+    s = Settings.of(s)
+    v = s.ensemble["check"]["variant"]
     nom = runs[(v, c)]
     nom = nom[0] if isinstance(nom, list) else nom
     worst = 0.0
@@ -468,19 +466,19 @@ def baseline_share(runs: dict, c: str, sig: str, q: str) -> dict:
 # --- the study -------------------------------------------------------------------------------
 
 
-def _used(s: dict, *extra: str) -> dict:
+def _used(s: Settings, *extra: str) -> dict:
     names = ("gravity", "actuator_gain", "model", "horizon", "dt", "derivative_filter", "theta0",
-             "alpha", "w0", "eps", "cost", "candidates") + extra
-    return {n: s[n] for n in names}
+             "alpha", "w0", "eps", "cost", "candidates", "divergence_bound") + extra
+    return s.pick(*names)
 
 
 @study(CHAPTER, "adaptive", title="5.5.2 Adaptive policy for CIPS", settings=SETTINGS)
-def adaptive_cips(s: dict) -> StudyOutput:
+def adaptive_cips(s: Settings) -> StudyOutput:
     out = StudyOutput()
     chk = _candidates(out, s)
     runs = run_cases(s)
     ens = run_ensemble(s)
-    e = _v(s, "ensemble")
+    e = s.ensemble
     for c in e["cases"]:
         runs[("ensemble", c)] = ens[(e["variant"], c)]
     _tables(out, s, runs, ens)
@@ -495,12 +493,12 @@ def adaptive_cips(s: dict) -> StudyOutput:
     return out
 
 
-def _candidates(out: StudyOutput, s: dict) -> None:
+def _candidates(out: StudyOutput, s: Settings) -> None:
     f = sbl_formulas()
     for cid, expr in f.items():
         out.value(cid, expr, note="re-derived with SymPy from (5.133)/(5.141) at s = jω "
                                   "(str of the solution)")
-    chk = candidate_checks(_v(s, "guard"))
+    chk = candidate_checks(s.guard)
     for ctrl, tag in (("LQR", "LQR"), ("SBL", "SBL")):
         for name in GAIN_NAMES:
             if ctrl == "LQR":
@@ -528,7 +526,7 @@ def _candidates(out: StudyOutput, s: dict) -> None:
     return chk
 
 
-def _candidates_text(s: dict, chk: dict) -> list[dict]:
+def _candidates_text(s: Settings, chk: dict) -> list[dict]:
     rows = [[LABELS[n]] + [f"{chk[f'max_re/{n}/gain{g:g}']:.4f}" for g in (0.4, 0.5, 2.0)]
             for n in ("LQR", "SBL", "sum")]
     return [
@@ -539,7 +537,7 @@ def _candidates_text(s: dict, chk: dict) -> list[dict]:
             f"{chk['cart_stable']}, angle {chk['angle_stable']}. Coupled exact linear loop, max "
             f"real part of the poles: LQR-PID {chk['max_re/LQR']:.4f}, SBL-PID "
             f"{chk['max_re/SBL']:.4f}, fixed sum {chk['max_re/sum']:.4f}; worst over the guard "
-            f"box {_v(s, 'guard')}^2 of frozen weights {chk['max_re/guard_box']:.4f}."),
+            f"box {s.guard}^2 of frozen weights {chk['max_re/guard_box']:.4f}."),
         content.p("Under a constant input gain (max real part):"),
         content.table(["controller", "gain 0.4", "gain 0.5", "gain 2"], rows),
         content.p("Case 3 of the text says LQR-PID [1] alone loses stability at gain 0.4; on the "
@@ -549,10 +547,10 @@ def _candidates_text(s: dict, chk: dict) -> list[dict]:
     ]
 
 
-def _tables(out: StudyOutput, s: dict, runs: dict, ens: dict) -> None:
+def _tables(out: StudyOutput, s: Settings, runs: dict, ens: dict) -> None:
     st = _used(s, "noise", "input_gains", "input_delay")
     st_raw = _used(s, "noise", "input_gains", "input_delay", "ensemble")
-    chk = _v(s, "ensemble")["check"]
+    chk = s.ensemble["check"]
     change = {c: check_change(s, ens, runs, c) for c in CASES}
     cols = ["Perf. Indices"] + [f"{CASE_LABELS[c]} {sig}" for c in CASES
                                 for sig in ("x", "θ")]
@@ -573,7 +571,7 @@ def _tables(out: StudyOutput, s: dict, runs: dict, ens: dict) -> None:
                         continue
                     if c == "dist":
                         ss = seed_stats(r)
-                        note = (f"mean over {ss['n']} seeds {_v(s, 'noise')['seeds']} "
+                        note = (f"mean over {ss['n']} seeds {s.noise['seeds']} "
                                 f"({ss['diverged']} diverged: mean inf if any); over the "
                                 f"{ss['n'] - ss['diverged']} bounded seeds min "
                                 f"{ss[(sig, q)]['min']:.5g}, max {ss[(sig, q)]['max']:.5g}")
@@ -582,7 +580,7 @@ def _tables(out: StudyOutput, s: dict, runs: dict, ens: dict) -> None:
                     if v == chk["variant"]:
                         note = _join(note, f"alpha = 0 holds the weights (a fixed linear loop): "
                                            f"theta(0) + {chk['k']}*"
-                                           f"{_v(s, 'ensemble')['theta0_step']:g} rad moves "
+                                           f"{s.ensemble['theta0_step']:g} rad moves "
                                            f"its indices by {change[c]:.1e} relative at most "
                                            "(not rounding-sensitive)")
                     out.value(cid, val, settings=st, note=note)
@@ -612,7 +610,7 @@ def _tables(out: StudyOutput, s: dict, runs: dict, ens: dict) -> None:
                             f"{ss[(sig, q)]['max']:.5g}]" for q in INDICES],
                           f"{ss['diverged']}/{ss['n']}"])
     out.table("Tables 5.12-5.14 disturbance seeds", "With disturbance: mean [min, max] over "
-              f"seeds {_v(s, 'noise')['seeds']}", ["Controller", "signal", *INDICES, "diverged"],
+              f"seeds {s.noise['seeds']}", ["Controller", "signal", *INDICES, "diverged"],
               srows, notes="Band-limited white noise, power 0.01, 1 ms, numpy default_rng(seed); "
                            "MATLAB's generator cannot be matched (ERRATA).")
 
@@ -621,10 +619,10 @@ def _join(*parts: str) -> str:
     return "; ".join(p for p in parts if p)
 
 
-def _ensemble_table(out: StudyOutput, s: dict, runs: dict) -> None:
+def _ensemble_table(out: StudyOutput, s: Settings, runs: dict) -> None:
     """Per raw-law cell: the runs of the ensemble, how many diverge, and the median / min / max
     over the bounded runs beside the printed value (the claim column)."""
-    e = _v(s, "ensemble")
+    e = s.ensemble
     rows = []
     for c in e["cases"]:
         members = runs[("ensemble", c)]
@@ -640,16 +638,16 @@ def _ensemble_table(out: StudyOutput, s: dict, runs: dict) -> None:
               "initial states and noise seeds (regenerated, not printed)",
               ["Case", "signal", "Index", "median of the bounded runs", "runs", "diverged",
                "bounded min", "bounded max"], rows,
-              notes=f"Runs from θ(0) = {_v(s, 'theta0'):g} + k·{e['theta0_step']:g} rad, k = "
+              notes=f"Runs from θ(0) = {s.theta0:g} + k·{e['theta0_step']:g} rad, k = "
                     f"-{e['k_max']}..{e['k_max']} (with disturbance: k = -{e['k_max_dist']}.."
-                    f"{e['k_max_dist']} for each of the seeds {_v(s, 'noise')['seeds']}), one "
+                    f"{e['k_max_dist']} for each of the seeds {s.noise['seeds']}), one "
                     f"batch; diverged: {e['diverged']}. The printed value can come from the law "
                     "where it lies in [bounded min, bounded max]; a single run's fate or index "
                     "is not the law's (the figures draw the nominal run, k = 0, of another "
                     "batch). 'Decreasing gain 0.4' has no printed column (Figure 5.29 only).")
 
 
-def _text_claims(out: StudyOutput, s: dict, runs: dict, chk: dict) -> None:
+def _text_claims(out: StudyOutput, s: Settings, runs: dict, chk: dict) -> None:
     """The qualitative statements of 5.5.2.4 that can be checked: Case 3 'if the actuator signal
     is attenuated by a factor of 0.4, then the system stability fails, under the influence of
     LQR-PID[1] alone'; Case 1 'the peak control voltage lies within that using LQR-PID[1]'."""
@@ -704,7 +702,7 @@ def _panels(runs: dict, c: str, T: float, seed_pos: int = 0, weights: bool = Tru
     for sig, ylabel, title in (("x", "x (m)", "(a) cart position"),
                                ("theta", "θ (rad)", "(b) pendulum angle"),
                                ("i", "u (V)", "(c) control signal i = w1 u1 + w2 u2")):
-        series = []
+        lines = []
         bounded = []  # ranges of the runs that stay bounded: the axis limits
         for v in ("LQR", "SBL", "sum", "proposed", "guarded"):
             if (v, c) not in runs:
@@ -713,26 +711,24 @@ def _panels(runs: dict, c: str, T: float, seed_pos: int = 0, weights: bool = Tru
             t, y = _trim(r, sig)
             if t.size < 2:
                 continue
-            x, yy = decimate(t, y)
             whole = t.size == r["t"].size
             if whole:
                 bounded += [float(np.min(y)), float(np.max(y))]
             lab = LABELS[v] + ("" if whole else f" (diverges at t = {t[-1]:.2f} s, off scale)")
-            series.append({"label": lab, "x": x, "y": yy, "style": STYLES[v]})
-        panel = {"title": title, "xlabel": "t (s)", "ylabel": ylabel, "series": series,
-                 "xlim": [0.0, T]}
-        if bounded and len(bounded) < 2 * len(series):  # a diverging run would flatten the rest
+            lines.append(series(t, y, lab, STYLES[v]))
+        p = panel(title, "t (s)", ylabel, lines, xlim=[0.0, T])
+        if bounded and len(bounded) < 2 * len(lines):  # a diverging run would flatten the rest
             lo, hi = min(bounded), max(bounded)
             pad = 0.15 * (hi - lo) or 1.0
-            panel["ylim"] = [lo - pad, hi + pad]
-        panels.append(panel)
+            p["ylim"] = [lo - pad, hi + pad]
+        panels.append(p)
     if weights:
         panels.append(_weight_panel(runs, c, T, seed_pos, "(d) weights"))
     return panels
 
 
 def _weight_panel(runs: dict, c: str, T: float, seed_pos: int, title: str) -> dict:
-    series = []
+    lines = []
     for v in ("proposed", "guarded"):
         if (v, c) not in runs:
             continue
@@ -744,22 +740,20 @@ def _weight_panel(runs: dict, c: str, T: float, seed_pos: int, title: str) -> di
             n = int(np.argmin(ok)) if not ok.all() else w.size
             if n < 2:
                 continue
-            x, yy = decimate(r["t"][:n], w[:n])
-            series.append({"label": f"w{kk + 1} ({CAND_LABELS[name]}), {LABELS[v]}"
-                           + ("" if n == w.size else
-                              f" (|w| > {WEIGHT_PLOT_MAX:g} at t = {r['t'][n]:.2f} s)"),
-                           "x": x, "y": yy, "style": "-" if kk == 0 else "--"})
-    return {"title": title, "xlabel": "t (s)", "ylabel": "w", "series": series,
-            "xlim": [0.0, T]}
+            lines.append(series(r["t"][:n], w[:n], f"w{kk + 1} ({CAND_LABELS[name]}), {LABELS[v]}"
+                                + ("" if n == w.size else
+                                   f" (|w| > {WEIGHT_PLOT_MAX:g} at t = {r['t'][n]:.2f} s)"),
+                                "-" if kk == 0 else "--"))
+    return panel(title, "t (s)", "w", lines, xlim=[0.0, T])
 
 
-def _figures(out: StudyOutput, s: dict, runs: dict) -> None:
-    T = _v(s, "horizon")
-    seed = _v(s, "noise")["seeds"][0]
+def _figures(out: StudyOutput, s: Settings, runs: dict) -> None:
+    T = s.horizon
+    seed = s.noise["seeds"][0]
     for c in FIG_CASES:
         fid, title = FIGURES[c]
         note = ("Exact linear CIPS; raw runs are drawn up to their divergence; the guarded run "
-                f"clips the weights to {_v(s, 'guard')} (our addition). The raw law is "
+                f"clips the weights to {s.guard} (our addition). The raw law is "
                 "rounding-sensitive: the raw run drawn is one realisation (θ(0) = 0.1 rad "
                 "exactly); its fate over perturbed initial states is in 'Table 5.12 ensemble'.")
         if c == "dist":
@@ -769,20 +763,17 @@ def _figures(out: StudyOutput, s: dict, runs: dict) -> None:
     out.figure("Figure 5.25", "Weights w_1, w_2 responses without disturbance",
                [_weight_panel(runs, "nodist", T, 0, "weights, no disturbance")])
     out.artifact("Figure 5.25", "regenerated")
-    d = runs[("sum", "dist")][0]["d"]
-    x, y = decimate(runs[("sum", "dist")][0]["t"], d)
+    run = runs[("sum", "dist")][0]
     out.figure("Figure 5.27", "Input Gaussian disturbance and weight response",
-               [{"title": f"(a) input disturbance (numpy seed {seed}, power 0.01, 1 ms)",
-                 "xlabel": "t (s)", "ylabel": "d", "series": [{"label": "disturbance", "x": x,
-                                                               "y": y, "style": "-"}],
-                 "xlim": [0.0, T]},
+               [panel(f"(a) input disturbance (numpy seed {seed}, power 0.01, 1 ms)", "t (s)",
+                      "d", [series(run["t"], run["d"], "disturbance")], xlim=[0.0, T]),
                 _weight_panel(runs, "dist", T, 0, "(b) weights")],
                note="The thesis's MATLAB stream (seed 23341) cannot be matched.")
     out.artifact("Figure 5.27", "regenerated")
 
 
-def _hardware(out: StudyOutput, s: dict) -> dict:
-    hw = _v(s, "hardware_counterpart")
+def _hardware(out: StudyOutput, s: Settings) -> dict:
+    hw = s.hardware_counterpart
     runs = run_cases(s, HW_CASES, HW_VARIANTS, horizon=hw["horizon"], theta0=hw["theta0"],
                      push=hw["push"], dt=hw["dt"])
     st = _used(s, "hardware_counterpart")
@@ -915,8 +906,8 @@ def _baseline(runs: dict) -> list[dict]:
     ]
 
 
-def _divergence(s: dict, runs: dict, hw: dict) -> list[dict]:
-    e = _v(s, "ensemble")
+def _divergence(s: Settings, runs: dict, hw: dict) -> list[dict]:
+    e = s.ensemble
     fates = []
     for c in e["cases"]:
         members = runs[("ensemble", c)]
@@ -939,7 +930,7 @@ def _divergence(s: dict, runs: dict, hw: dict) -> list[dict]:
         content.p(
             "The raw policy (alpha = 1, w = (1, 1), (5.160)-(5.161) as the ratio-of-rates "
             "rule) divides by di/dt; each zero crossing of di/dt gives a large update (bounded "
-            f"only by the regularisation eps = {_v(s, 'eps'):g}), and a weight that leaves the "
+            f"only by the regularisation eps = {s.eps:g}), and a weight that leaves the "
             "stabilising set makes the blended loop diverge (ERRATA: ψ > 0 is not sufficient). "
             "Whether that happens depends on floating-point rounding: moving θ(0) by 1e-12 rad "
             "(or changing the noise seed) turns a bounded run into a diverging one and back, "
@@ -952,6 +943,6 @@ def _divergence(s: dict, runs: dict, hw: dict) -> list[dict]:
         content.p("The runs of the figures and of the hardware counterpart are single "
                   "realisations (θ(0) exactly as stated); those that diverge:"),
         content.ul(*(items or ["no run diverged"])),
-        content.p(f"The guarded run clips both weights to {_v(s, 'guard')} after each update "
+        content.p(f"The guarded run clips both weights to {s.guard} after each update "
                   "(our addition, not in the thesis)."),
     ]

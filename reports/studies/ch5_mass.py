@@ -36,7 +36,8 @@ import sympy as sp
 
 from derive import cips_mass as cm
 from reports import content
-from reports.study import StudyOutput, decimate, pick, setting, study
+from reports.kit import panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch5"
 
@@ -146,7 +147,7 @@ SIM_MODELS = {
 }
 
 
-def simulate_cases(cases: list[dict], settings: dict) -> dict:
+def simulate_cases(cases: list[dict], settings: Settings) -> dict:
     """Simulate a batch of cases ``{"gains", "Mc", "l", "ka", "model"}`` with
     :func:`numeric.cips.simulate_two_loop` (linear, exact discretisation): t, x, theta, u [B, nt].
 
@@ -157,11 +158,12 @@ def simulate_cases(cases: list[dict], settings: dict) -> dict:
     from numeric.cips import simulate_two_loop, table_5_1
     from numeric.simulate import PID
 
-    T = float(settings["horizon"]["value"])
-    dt = float(settings["dt"]["value"])
-    N = float(settings["derivative_filter"]["value"])
-    th0 = float(settings["theta0"]["value"])
-    base = table_5_1(g=float(settings["g"]["value"]), ka=float(settings["ka"]["value"]))
+    settings = Settings.of(settings)
+    T = float(settings.horizon)
+    dt = float(settings.dt)
+    N = float(settings.derivative_filter)
+    th0 = float(settings.theta0)
+    base = table_5_1(g=float(settings.g), ka=float(settings.ka))
     t = np.linspace(0.0, T, int(round(T / dt)) + 1)
     out = {k: np.empty((len(cases), t.size)) for k in ("x", "theta", "u")}
     for name, kw in SIM_MODELS.items():
@@ -196,29 +198,24 @@ def _response_figure(out, fig_id, title, sims, idx_labels, note="", limits=True)
     panels = []
     for sig, ylabel, lim in (("x", "x (m)", RAIL), ("theta", "theta (rad)", ANGLE),
                              ("u", "u (V)", None)):
-        series = []
-        for i, label, style in idx_labels:
-            xs, ys = decimate(t, sims[sig][i])
-            series.append({"label": label, "x": xs, "y": ys, "style": style})
+        lines = [series(t, sims[sig][i], label, style) for i, label, style in idx_labels]
         if limits and lim is not None:
-            for sgn in (1, -1):
-                series.append({"label": f"limit +-{lim:g}" if sgn > 0 else None,
-                               "x": [0.0, float(t[-1])], "y": [sgn * lim] * 2, "style": ":",
-                               "color": "grey"})
-        panels.append({"title": f"({'abc'[len(panels)]}) {sig}", "xlabel": "t (s)",
-                       "ylabel": ylabel, "series": series})
+            lines += [series([0.0, float(t[-1])], [sgn * lim] * 2,
+                             f"limit +-{lim:g}" if sgn > 0 else None, ":", color="grey")
+                      for sgn in (1, -1)]
+        panels.append(panel(f"({'abc'[len(panels)]}) {sig}", "t (s)", ylabel, lines))
     out.figure(fig_id, title, panels, layout=[1, 3], note=note)
 
 
 @study("ch5", "mass", title="5.4 Stability analysis for M_c and m (Routh + Krishnamurthi)",
        settings=SETTINGS)
-def mass_analysis(settings: dict) -> StudyOutput:
+def mass_analysis(settings: Settings) -> StudyOutput:
     out = StudyOutput()
     S = settings
-    g = float(S["g"]["value"])
-    ka = float(S["ka"]["value"])
-    bset = pick(S, "g", "ka", "bound_model")
-    pset = pick(S, "g", "ka", "printed_reading")
+    g = float(S.g)
+    ka = float(S.ka)
+    bset = S.pick("g", "ka", "bound_model")
+    pset = S.pick("g", "ka", "printed_reading")
 
     # ---- the gains (5.17), (5.18): quoted inputs ----------------------------------------------
     for ctl, eq in (("LQR", "5.17"), ("SBL", "5.18")):
@@ -340,10 +337,10 @@ def mass_analysis(settings: dict) -> StudyOutput:
     zero = {"label": None, "x": [0.05, 20.0], "y": [0.0, 0.0], "style": "-", "color": "grey"}
     out.figure(
         "Figure 5.3", "Different stability cases for total cart mass M_c",
-        [{"title": "(a) s^1-row condition, normalised", "xlabel": "M_c (kg)",
-          "ylabel": "f(M_c)/|a2|", "series": p_f + [zero], "yscale": "symlog"},
-         {"title": "(b) largest real part of the closed-loop poles", "xlabel": "M_c (kg)",
-          "ylabel": "max Re(s)", "series": p_r + [zero], "ylim": [-2.5, 0.5]}],
+        [panel("(a) s^1-row condition, normalised", "M_c (kg)", "f(M_c)/|a2|", p_f + [zero],
+               yscale="symlog"),
+         panel("(b) largest real part of the closed-loop poles", "M_c (kg)", "max Re(s)",
+               p_r + [zero], ylim=[-2.5, 0.5])],
         note="Regenerated: the corrected condition and the quintic's roots (approximated "
              "model, ka = 15, g = 9.81); stable for 0 < M_c < the limit marked.",
     )
@@ -362,17 +359,17 @@ def mass_analysis(settings: dict) -> StudyOutput:
         cases.append({"gains": CONTROLLERS[ctl], "Mc": MC0 + dmc, "l": l, "ka": kaf,
                       "model": model})
 
-    tmodel = {"LQR": S["sim_model_T5.2"]["value"], "SBL": S["sim_model_T5.3"]["value"]}
+    tmodel = {"LQR": S["sim_model_T5.2"], "SBL": S["sim_model_T5.3"]}
     other = {"approx": "exact", "exact": "approx"}
     for ctl in CONTROLLERS:
         for d in ROWS[ctl]:
             add((ctl, d, "table"), ctl, d, tmodel[ctl])
             add((ctl, d, "other"), ctl, d, other[tmodel[ctl]])
-    dl = float(S["delta_l"]["value"]["value"])
+    dl = float(S.delta_l["value"])
     for ctl in CONTROLLERS:
         for d in (0.0, 1.9):
             add((ctl, d, "dl"), ctl, d, "exact", l=0.4 + dl)
-        for kaf in S["force_span"]["value"]:
+        for kaf in S.force_span:
             add((ctl, 1.9, "force", kaf), ctl, 1.9, "exact", l=0.4 + dl, kaf=kaf)
     for d in HW_ROWS:
         add(("LQR", d, "hw"), "LQR", d, "exact")
@@ -392,7 +389,7 @@ def mass_analysis(settings: dict) -> StudyOutput:
             for sig in SIGNALS:
                 cid = f"T{tid[6:]}/dMc={d:g}/{sig}"
                 alt = peak(sims[sig][j])
-                out.value(cid, peak(sims[sig][i]), settings=pick(S, *simset, tkey),
+                out.value(cid, peak(sims[sig][i]), settings=S.pick(*simset, tkey),
                           note=f"{other[tmodel[ctl]]} plant: {alt:.4f}")
                 row.append({"claim": cid})
             rows.append(row)
@@ -431,17 +428,17 @@ def mass_analysis(settings: dict) -> StudyOutput:
         "Comparison of system response for du using SBL and LQR PID, dMc = 1.9 kg, dl = 0.08 m",
         sims, [(at[(c, 1.9, "force", k)], f"{c}, ka = {k:g}", styles[k] if c == "LQR" else
                 {"--": "-.", "-": "-", ":": ":"}[styles[k]])
-               for c in CONTROLLERS for k in S["force_span"]["value"]],
+               for c in CONTROLLERS for k in S.force_span],
         note="Exact linear plant; the applied-force gain 15 N/V varied by +-50 % (7.5, 22.5).")
     for fid in ("Figure 5.4", "Figure 5.5", "Figure 5.6", "Figure 5.7", "Figure 5.8",
                 "Figure 5.9"):
         out.artifact(fid, "regenerated", "linear two-loop simulation")
 
     # ---- actuator rating (5.59)-(5.63) --------------------------------------------------------
-    rt = S["rating"]["value"]
+    rt = S.rating
     mx = 0.23 + rt["m_b"]
     mc_par = rt["F"] / rt["a"] - mx
-    rset = pick(S, "rating")
+    rset = S.pick("rating")
     out.value("Eq5.61/m_plus_mb", mx, settings=rset, note="m + m_b = 0.23 + 0.1")
     out.value("Eq5.62/Mc", mc_par, settings=rset,
               note="40 = (M_c + 0.33) 9.81 as printed: a horizontal cart needs no force against "
@@ -450,7 +447,7 @@ def mass_analysis(settings: dict) -> StudyOutput:
     for ctl in CONTROLLERS:
         out.value(f"S5.4.2/{ctl}/SMDC", upper[ctl], settings=bset,
                   note="Omega_Mc: the stability margin (the corrected upper dMc)")
-        out.value(f"Eq5.63/{ctl}/dP", min(upper[ctl], mc_par), settings=pick(S, "rating", "g"),
+        out.value(f"Eq5.63/{ctl}/dP", min(upper[ctl], mc_par), settings=S.pick("rating", "g"),
                   note="min(Omega, Pi) as printed; note it compares an additional mass with a "
                        "total mass")
     out.value("S5.4.2/SBL/PAR", mc_par, settings=rset,
@@ -463,7 +460,7 @@ def mass_analysis(settings: dict) -> StudyOutput:
         row = [f"{d:g}", f"{MC0 + d:g}"]
         for sig in SIGNALS:
             cid = f"T5.4/dMc={d:g}/{sig}"
-            out.value(cid, peak(sims[sig][i]), settings=pick(S, *simset),
+            out.value(cid, peak(sims[sig][i]), settings=S.pick(*simset),
                       note="simulation, not a measurement (exact linear plant, theta(0) = 0.1 "
                            "rad; the hardware started from the hand swing-up near pi)")
             row.append({"claim": cid})

@@ -15,7 +15,7 @@ from __future__ import annotations
 import sympy as sp
 
 from reports import content
-from reports.study import StudyOutput, pick, setting, study
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch5"
 
@@ -56,13 +56,13 @@ def _formula(row: dict, side: str):
 
 @study("ch5", "model", title="5.3 Mathematical modelling of CIPS (and Appendix A)",
        settings=SETTINGS)
-def cips_model(settings: dict) -> StudyOutput:
+def cips_model(settings: Settings) -> StudyOutput:
     from derive.models import cips
     from numeric.cips import TABLE_5_1 as PRINTED
 
     out = StudyOutput()
-    g = float(settings["g"]["value"])
-    ka = float(settings["ka"]["value"])
+    g = float(settings.g)
+    ka = float(settings.ka)
 
     # ---- Table 5.1: echoed from the parameters the models use (numeric.cips.table_5_1) -------
     from numeric.cips import table_5_1
@@ -70,14 +70,14 @@ def cips_model(settings: dict) -> StudyOutput:
     params = table_5_1(g=g, ka=ka)
     used = {k: float(getattr(params, key)) if hasattr(params, key) else float(PRINTED[key])
             for k, (_d, key, _u) in TABLE_5_1.items()}
-    for k, (_d, key, _u) in TABLE_5_1.items():
-        out.value(f"T5.1/{k}", used[k], settings=pick(settings, "g") if k == "g" else None,
-                  basis="input",
-                  note="input data (the value the models use)" if hasattr(params, key) else
-                       "not used by the models (rendered as printed)")
+    cells = {k: out.value(f"T5.1/{k}", used[k], settings=settings.pick("g") if k == "g" else None,
+                          basis="input",
+                          note="input data (the value the models use)" if hasattr(params, key)
+                          else "not used by the models (rendered as printed)")
+             for k, (_d, key, _u) in TABLE_5_1.items()}
     out.table(
         "Table 5.1", "Parameters of the CIPS", ["Symbol", "Parameter", "Value", "Unit"],
-        [[k, desc, {"claim": f"T5.1/{k}"}, unit] for k, (desc, _v, unit) in TABLE_5_1.items()],
+        [[k, desc, cells[k], unit] for k, (desc, _v, unit) in TABLE_5_1.items()],
         notes="Input data; the models use g = 9.81 (ERRATA) and the actuator gain ka = 15 "
               "(F = ka u). b and d enter only the nonlinear model (the thesis neglects them "
               "from (5.5) on).",

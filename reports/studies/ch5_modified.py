@@ -36,7 +36,6 @@ Our own code is the assembly of the section (the simulators are :mod:`numeric.ad
 from __future__ import annotations
 
 import functools
-import json
 
 import numpy as np
 import sympy as sp
@@ -46,13 +45,12 @@ from derive.codegen import generate
 from numeric import adaptive as na
 from numeric import ensemble
 from numeric.cips import closed_loop_poles
-from numeric.indices import performance_indices
 from reports import cips_loops, content
 from reports.cips_loops import GAINS, pids
-from reports.study import StudyOutput, decimate, setting, study
+from reports.kit import INDICES, divergence_bound, panel, regulation_indices, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch5"
-INDICES = ("ISE", "IAE", "ITSE", "ITAE")
 SIGNALS = ("x", "theta")
 #: Table 5.16/5.17 columns in print order.
 CASES = ("nominal", "noise", "gain_0.5", "gain_2", "delay_0.02")
@@ -64,11 +62,14 @@ PERCENT_IDS = {c: f"P5.5.3/ISE-x-ratio/{c}" for c in CASES}
 POLICIES = {"modified": "Proposed (modified) adaptive logic", "existing": "Existing logic [2] "
             "(raw, α = 1)", "existing_guarded": "Existing logic [2], guarded like the modified",
             "sum": "Fixed sum (α = 0, w = (1, 1))"}
-#: the divergence rule of a run: a non-finite output or |x| (m), |θ| (rad) above this bound (far
-#: outside the linear model's range; an unstable loop passes it within the horizon).
+#: the value of the setting ``divergence_bound`` (also in the text of the setting ``ensemble``).
 UNBOUNDED = 10.0
 
 SETTINGS = {
+    "divergence_bound": divergence_bound(
+        UNBOUNDED, "a run diverged (its indices are unbounded) when x or theta is non-finite or "
+                   "beyond 10 (m, rad) at some sample: far outside the linear model's range; an "
+                   "unstable loop passes it within the horizon"),
     "gravity": cips_loops.GRAVITY,
     "actuator_gain": cips_loops.ACTUATOR_GAIN,
     "candidates": setting(
@@ -203,20 +204,20 @@ def simulate_candidates(cands, t, *, policy="raw", alpha=1.0, w0=1.0, eps=1e-6, 
                                              model="thesis", **kw)
 
 
-def _grid(s: dict) -> np.ndarray:
-    T, dt = s["horizon"]["value"], s["dt"]["value"]
+def _grid(s: Settings) -> np.ndarray:
+    T, dt = s.horizon, s.dt
     return np.linspace(0.0, T, int(round(T / dt)) + 1)
 
 
-def scenario_batch(s: dict, t: np.ndarray) -> dict:
+def scenario_batch(s: Settings, t: np.ndarray) -> dict:
     """The cases of Tables 5.16/5.17, Figure 5.39 and the Figure 5.41 counterpart as one batch:
     keys, input gains, delays (samples), θ(0) and the input disturbance [B, nt] (one noise case
     per seed; the counterpart's pulse)."""
-    c = s["cases"]["value"]
-    nz = s["noise"]["value"]
-    hw = s["hardware_counterpart"]["value"]
-    dt = s["dt"]["value"]
-    th0 = s["theta0"]["value"]
+    c = s.cases
+    nz = s.noise
+    hw = s.hardware_counterpart
+    dt = s.dt
+    th0 = s.theta0
     keys, gain, delay, dist, theta0 = [], [], [], [], []
 
     def add(key, g=1.0, d=0, n=None, th=th0, sig=None):
@@ -234,7 +235,7 @@ def scenario_batch(s: dict, t: np.ndarray) -> dict:
     add("gain_0.5", g=c["gain_down"])
     add("gain_2", g=c["gain_up"])
     add("delay_0.02", d=int(round(c["delay"] / dt)))
-    for g in s["figure_5_39_gains"]["value"]:
+    for g in s.figure_5_39_gains:
         add(f"gain_{g}", g=g)
     pu = hw["pulse"]
     add("hardware", th=hw["theta0"],
@@ -243,32 +244,24 @@ def scenario_batch(s: dict, t: np.ndarray) -> dict:
             "input_disturbance": np.stack(dist)}
 
 
-def _policy_kwargs(s: dict, name: str) -> dict:
+def _policy_kwargs(s: Settings, name: str) -> dict:
     if name == "sum":
         return {"policy": "raw", "alpha": 0.0}
-    v = dict(s[name]["value"])
+    v = dict(s[name])
     clip = v.pop("clip")
     kw = {"policy": "modified" if name == "modified" else "raw", "clip": None if clip is None
           else tuple(clip), **v}
     return kw
 
 
-def _indices(t, res, b) -> dict | None:
-    y = res.y[b]
-    if not np.all(np.isfinite(y)) or np.max(np.abs(y)) > UNBOUNDED:
-        return None
-    return {sig: {k: float(v) for k, v in performance_indices(t, -y[j]).items() if k in INDICES}
-            for j, sig in enumerate(SIGNALS)}
-
-
 @functools.lru_cache(maxsize=2)
 def _runs_cached(key: str) -> dict:
-    return run_policies(json.loads(key))
+    return run_policies(Settings.from_key(key))
 
 
-def runs(s: dict) -> dict:
+def runs(s: Settings) -> dict:
     """:func:`run_policies`, cached on the settings (their JSON text)."""
-    return _runs_cached(json.dumps(s, sort_keys=True))
+    return _runs_cached(Settings.of(s).key())
 
 
 def _slice(r: na.AdaptiveResult, sl: slice) -> na.AdaptiveResult:
@@ -277,7 +270,7 @@ def _slice(r: na.AdaptiveResult, sl: slice) -> na.AdaptiveResult:
                              settings=r.settings)
 
 
-def run_policies(s: dict) -> dict:
+def run_policies(s: Settings) -> dict:
     """Every policy on every case: ``{"t", "keys", "res": {policy: AdaptiveResult}, "idx":
     {policy: {case key: indices or None}}}``.  Three batched calls: the modified policy, the
     existing logic (raw, unguarded) and the guarded raw law together with the fixed sum (the same
@@ -285,7 +278,7 @@ def run_policies(s: dict) -> dict:
     t = _grid(s)
     sc = scenario_batch(s, t)
     B = len(sc["keys"])
-    N = s["derivative_filter"]["value"]["N"]
+    N = s.derivative_filter["N"]
     cands = [pids(GAINS["LQR"], N), pids(GAINS["SBL"], N)]
     batch = {k: sc[k] for k in ("input_gain", "input_delay", "theta0", "input_disturbance")}
     res = {}
@@ -297,29 +290,31 @@ def run_policies(s: dict) -> dict:
     r = simulate_candidates(cands, t, **both, **kw)
     res["existing_guarded"] = _slice(r, slice(0, B))
     res["sum"] = _slice(r, slice(B, 2 * B))
-    idx = {name: {k: _indices(t, res[name], b) for b, k in enumerate(sc["keys"])}
+    bound = s.divergence_bound
+    idx = {name: {k: regulation_indices(t, res[name].y[b], SIGNALS, bound=bound)
+                  for b, k in enumerate(sc["keys"])}
            for name in POLICIES}
     return {"t": t, "keys": sc["keys"], "res": res, "idx": idx, "cands": cands,
             "ensemble": run_ensemble(s, t, sc, cands)}
 
 
-def ensemble_plan(s: dict) -> list[tuple]:
+def ensemble_plan(s: Settings) -> list[tuple]:
     """The runs of the Table 5.17 ensemble, ``(case, key, k)``: each table case's scenario key
     (``noise/<seed>`` for every seed of the disturbance case) from θ(0) + k·step, k = -K..K."""
-    e = s["ensemble"]["value"]
+    e = s.ensemble
     plan = []
     for case in CASES:
-        keys = ([f"noise/{sd}" for sd in s["noise"]["value"]["seeds"]] if case == "noise"
+        keys = ([f"noise/{sd}" for sd in s.noise["seeds"]] if case == "noise"
                 else [case])
         K = e["k_max_noise"] if case == "noise" else e["k_max"]
         plan += [(case, key, k) for key in keys for k in ensemble.perturbations(K)]
     return plan
 
 
-def run_ensemble(s: dict, t: np.ndarray, sc: dict, cands: list) -> dict:
+def run_ensemble(s: Settings, t: np.ndarray, sc: dict, cands: list) -> dict:
     """Every run of :func:`ensemble_plan` in one batch (the policy of setting ``ensemble``):
     ``{case: [{"key", "k", "theta0", "idx" (None: diverged)}]}``."""
-    e = s["ensemble"]["value"]
+    e = s.ensemble
     plan = ensemble_plan(s)
     rows = [sc["keys"].index(key) for _c, key, _k in plan]
     th0 = np.array([sc["theta0"][b] + e["theta0_step"] * k
@@ -331,7 +326,8 @@ def run_ensemble(s: dict, t: np.ndarray, sc: dict, cands: list) -> dict:
     out: dict = {}
     for b, (case, key, k) in enumerate(plan):
         out.setdefault(case, []).append({"key": key, "k": k, "theta0": float(th0[b]),
-                                         "idx": _indices(t, res, b)})
+                                         "idx": regulation_indices(
+                                             t, res.y[b], SIGNALS, bound=s.divergence_bound)})
     return out
 
 
@@ -340,9 +336,9 @@ def ensemble_cell(members: list[dict], sig: str, k: str) -> dict:
     return ensemble.stats(None if m["idx"] is None else m["idx"][sig][k] for m in members)
 
 
-def ensemble_note(s: dict, members: list[dict], sig: str, k: str) -> str:
+def ensemble_note(s: Settings, members: list[dict], sig: str, k: str) -> str:
     """How many runs of the cell's ensemble diverge, and the range and median of the bounded."""
-    e = s["ensemble"]["value"]
+    e = s.ensemble
     st = ensemble_cell(members, sig, k)
     seeds = sorted({m["key"].split("/")[1] for m in members if m["key"].startswith("noise/")},
                    key=int)
@@ -393,28 +389,27 @@ def percentage(mod: float, ext: float) -> float:
 # --- the study -------------------------------------------------------------------------------
 
 
-def _used(s: dict, *names) -> dict:
+def _used(s: Settings, *names) -> dict:
     base = ("model", "candidates", "horizon", "dt", "theta0", "derivative_filter", "gravity",
-            "actuator_gain", "cases", "noise")
-    return {n: s[n] for n in base + names}
+            "actuator_gain", "cases", "noise", "divergence_bound")
+    return s.pick(*base + names)
 
 
 @study(CHAPTER, "modified", title="5.5.3 Modified adaptive policy for CIPS", settings=SETTINGS)
-def modified_policy(s: dict) -> StudyOutput:
+def modified_policy(s: Settings) -> StudyOutput:
     out = StudyOutput()
     _psi_section(out, s)
     R = runs(s)
-    seeds = s["noise"]["value"]["seeds"]
+    seeds = s.noise["seeds"]
     _tables(out, s, R, seeds)
     _figures(out, s, R)
     _hardware(out, s, R)
     return out
 
 
-def _psi_section(out: StudyOutput, s: dict) -> None:
-    g = s["psi_grid"]["value"]
-    st = {n: s[n] for n in ("psi_grid", "psi_pid", "model", "candidates", "gravity",
-                            "actuator_gain")}
+def _psi_section(out: StudyOutput, s: Settings) -> None:
+    g = s.psi_grid
+    st = s.pick("psi_grid", "psi_pid", "model", "candidates", "gravity", "actuator_gain")
     smap, _ = _map_functions("exact")
     cmp = das.compare_printed()
     # the map on (0, 1]^2
@@ -431,7 +426,7 @@ def _psi_section(out: StudyOutput, s: dict) -> None:
               note=f"Routh-stable at {int(stable.sum())} of {stable.size} grid points; ψ > 0 but "
                    f"unstable at {int(np.sum(psi_pos & ~stable))}")
     sym_same = sp.simplify(smap.psi - smap.psi_printed) == 0
-    guard = s["modified"]["value"]["clip"]
+    guard = s.modified["clip"]
     box_ok = stable_box(*guard)
     rows = [
         ["printed δ's (5.163) = derived polynomial", "yes" if cmp["match"] else "no"],
@@ -461,25 +456,21 @@ def _psi_section(out: StudyOutput, s: dict) -> None:
         ok = np.isfinite(mm["psi"]) & (np.abs(mm["psi"]) < 5e3)
         lines.append({"label": f"w2 = {w2}", "x": wl[ok], "y": mm["psi"][ok]})
         re_lines.append({"label": f"w2 = {w2}", "x": wl, "y": mm["max_re"]})
-    pa = {"title": "(a) ψ(w1, w2), s^1 entry of (5.164)", "xlabel": "w1", "ylabel": "ψ",
-          "series": lines + [{"label": "ψ = 0", "x": [0, g["w_max"]], "y": [0, 0],
-                              "style": "k:"}]}
+    pa = panel("(a) ψ(w1, w2), s^1 entry of (5.164)", "w1", "ψ",
+               lines + [{"label": "ψ = 0", "x": [0, g["w_max"]], "y": [0, 0], "style": "k:"}])
     bad = ~stable & psi_pos
     neg = ~psi_pos
     unst = ~stable & ~bad
-    series = []
-    for mask, lab, sty in ((bad, "ψ > 0 but unstable", "r."), (neg, "ψ <= 0", "kx"),
-                           (unst & ~neg, "unstable", "b.")):
-        if mask.any():
-            series.append({"label": lab, "x": W1[mask], "y": W2[mask], "style": sty})
+    points = [{"label": lab, "x": W1[mask], "y": W2[mask], "style": sty}
+              for mask, lab, sty in ((bad, "ψ > 0 but unstable", "r."), (neg, "ψ <= 0", "kx"),
+                                     (unst & ~neg, "unstable", "b.")) if mask.any()]
     lo, hi = guard
-    series.append({"label": "weight guard (modified policy)", "x": [lo, hi, hi, lo, lo],
+    points.append({"label": "weight guard (modified policy)", "x": [lo, hi, hi, lo, lo],
                    "y": [lo, lo, hi, hi, lo], "style": "g-"})
-    pb = {"title": "(b) unstable weights (Routh: some first-column entry <= 0)", "xlabel": "w1",
-          "ylabel": "w2", "series": series, "xlim": [0, 1], "ylim": [0, 1]}
-    pc = {"title": "(c) oracle: max Re(root) of (5.163)", "xlabel": "w1",
-          "ylabel": "max Re(s)", "series": re_lines + [{"label": "0", "x": [0, g["w_max"]],
-                                                       "y": [0, 0], "style": "k:"}]}
+    pb = panel("(b) unstable weights (Routh: some first-column entry <= 0)", "w1", "w2", points,
+               xlim=[0, 1], ylim=[0, 1])
+    pc = panel("(c) oracle: max Re(root) of (5.163)", "w1", "max Re(s)",
+               re_lines + [{"label": "0", "x": [0, g["w_max"]], "y": [0, 0], "style": "k:"}])
     out.figure("Figure 5.37", "ψ vs w1 and w2 for CIPS, and where the loop is actually stable",
                [pa, pb, pc], layout=[1, 3],
                note="Candidates LQR-PID [1] (w1) and SBL-PID (w2), ideal PIDs, thesis plant "
@@ -513,7 +504,7 @@ def _psi(smap, cmp, rows, bad_rows, wmax_bad) -> list[dict]:
     ]
 
 
-def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
+def _tables(out: StudyOutput, s: Settings, R: dict, seeds: list) -> None:
     idx = R["idx"]
     specs = (("T5.16", "Table 5.16", "modified", "Proposed Adaptive Logic with Median filter",
               ("sum",)),
@@ -521,7 +512,7 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
               ("existing_guarded", "sum")))
     cells = {}
     for tag, tab, pol, title, extra in specs:
-        st = _used(s, pol, *(("ensemble",) if pol == s["ensemble"]["value"]["policy"] else ()))
+        st = _used(s, pol, *(("ensemble",) if pol == s.ensemble["policy"] else ()))
         rows = []
         for k in INDICES:
             row = [k]
@@ -529,12 +520,12 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
                 for sig in SIGNALS:
                     v = policy_cell(R, pol, case, sig, k, seeds)
                     cid = f"{tag}/{case}/{sig}/{k}"
-                    if pol == s["ensemble"]["value"]["policy"]:
+                    if pol == s.ensemble["policy"]:
                         note = ensemble_note(s, R["ensemble"][case], sig, k)
                     else:
                         note = "" if np.isfinite(v) else (
-                            f"the run diverged (non-finite or |x|, |θ| > {UNBOUNDED:g}): the "
-                            "index is unbounded")
+                            "the run diverged (non-finite or |x|, |θ| > "
+                            f"{s.divergence_bound:g}): the index is unbounded")
                     out.value(cid, v, settings=st, note=note)
                     cells[cid] = v
                     row.append({"claim": cid})
@@ -555,7 +546,7 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
                         + (" The existing logic is rounding-sensitive: its cells are the median "
                            "of the bounded runs of an ensemble (setting 'ensemble'; each cell's "
                            "note gives how many runs diverge and the range); inf = every run "
-                           "diverged." if pol == s["ensemble"]["value"]["policy"] else ""))
+                           "diverged." if pol == s.ensemble["policy"] else ""))
         out.artifact(tab, "regenerated")
     # the percentages of the closing paragraph
     st = _used(s, "modified", "existing", "ensemble")
@@ -587,7 +578,7 @@ def _tables(out: StudyOutput, s: dict, R: dict, seeds: list) -> None:
     for pol in POLICIES:
         stt = noise_stats(idx[pol], seeds)
         for sig in SIGNALS:
-            if pol == s["ensemble"]["value"]["policy"]:
+            if pol == s.ensemble["policy"]:
                 st_ = ensemble_cell(R["ensemble"]["noise"], sig, "ISE")
                 rows.append([POLICIES[pol] + f" (ensemble: {st_['diverged']} of {st_['n']} "
                              "runs diverge; median)", sig, {"value": st_["median"]},
@@ -644,14 +635,9 @@ def _panels(t, series_of, keys, labels) -> list[dict]:
     for sig, ylabel, title in (("x", "x (m)", "cart position"), ("theta", "θ (rad)",
                                                                   "pendulum angle"),
                                ("i", "i (V)", "control signal"), ("w", "w", "weights")):
-        series = []
-        for key, lab in zip(keys, labels, strict=True):
-            for y, sl in series_of(sig, key):
-                if not np.all(np.isfinite(y)):
-                    continue
-                x, yy = decimate(t, y)
-                series.append({"label": f"{lab}{sl}", "x": x, "y": yy})
-        panels.append({"title": title, "xlabel": "t (s)", "ylabel": ylabel, "series": series})
+        lines = [series(t, y, f"{lab}{sl}", None) for key, lab in zip(keys, labels, strict=True)
+                 for y, sl in series_of(sig, key) if np.all(np.isfinite(y))]
+        panels.append(panel(title, "t (s)", ylabel, lines))
     return panels
 
 
@@ -676,10 +662,10 @@ def _series_fn(R):
     return fn
 
 
-def _figures(out: StudyOutput, s: dict, R: dict) -> None:
+def _figures(out: StudyOutput, s: Settings, R: dict) -> None:
     t = R["t"]
     fn = _series_fn(R)
-    seed0 = s["noise"]["value"]["seeds"][0]
+    seed0 = s.noise["seeds"][0]
     pols = ("modified", "existing", "sum")
     short = {"modified": "modified", "existing": "existing [2]", "sum": "fixed sum"}
     panels = []
@@ -695,14 +681,14 @@ def _figures(out: StudyOutput, s: dict, R: dict) -> None:
                                    "ensemble statistics); unbounded runs are omitted.")
     out.artifact("Figure 5.38", "regenerated")
     panels = []
-    cases = [f"gain_{g}" for g in s["figure_5_39_gains"]["value"]] + ["delay_0.02"]
+    cases = [f"gain_{g}" for g in s.figure_5_39_gains] + ["delay_0.02"]
     for case in cases:
         ps = _panels(t, fn, [(p, case) for p in pols], [short[p] for p in pols])
         for p in ps:
             p["title"] = f"{p['title']}, {case.replace('_', ' ')}"
         panels += ps
     verdict = []
-    for g in s["figure_5_39_gains"]["value"]:
+    for g in s.figure_5_39_gains:
         mx = float(np.max(frozen_poles(1.0, 1.0, g).real))
         verdict.append(f"input gain {g}: fixed-sum loop {'stable' if mx < 0 else 'UNSTABLE'} "
                        f"(max Re pole {mx:.3g})")
@@ -715,8 +701,8 @@ def _figures(out: StudyOutput, s: dict, R: dict) -> None:
     out.artifact("Figure 5.39", "regenerated")
 
 
-def _hardware(out: StudyOutput, s: dict, R: dict) -> None:
-    hw = s["hardware_counterpart"]["value"]
+def _hardware(out: StudyOutput, s: Settings, R: dict) -> None:
+    hw = s.hardware_counterpart
     pu = hw["pulse"]
     ps = _panels(R["t"], _series_fn(R), [("modified", "hardware"), ("existing", "hardware")],
                  ["simulation: modified", "simulation: existing [2]"])

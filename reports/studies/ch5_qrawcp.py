@@ -36,7 +36,8 @@ import sympy
 from derive import simo
 from numeric import cips, cips_qrawcp
 from reports import cips_loops, content
-from reports.study import StudyOutput, setting, study
+from reports.kit import panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch5"
 
@@ -199,16 +200,16 @@ def _noise(spec: dict):
     return lambda t: np.where((t >= t0) & (t < t0 + dur), a, 0.0)
 
 
-def figure_5_42_sims(gains: dict, s: dict) -> dict:
+def figure_5_42_sims(gains: dict, s: Settings) -> dict:
     """Figure 5.42: every design x {ideal derivative, filter, filter + noise}, one batch per
     scenario on the exact linear plant (nominal parameters)."""
-    sim = s["simulation"]["value"]
+    sim = s.simulation
     t = np.linspace(0.0, sim["horizon"], int(round(sim["horizon"] / sim["dt"])) + 1)
     out = {}
     for sc in SCENARIOS:
         N = None if sc == "ideal" else sim["N"]
         runs = [{"gains": gains[d], "case": "nominal", "N": N} for d in DESIGNS]
-        kw = {"output_noise": {"theta": _noise(s["noise"]["value"])}} if sc == "noise" else {}
+        kw = {"output_noise": {"theta": _noise(s.noise)}} if sc == "noise" else {}
         res = cips_loops.simulate(runs, t, model="linearised", set="exact", damping=False,
                               theta0=sim["theta0"], **kw)
         for d, r in zip(DESIGNS, res, strict=True):
@@ -222,13 +223,11 @@ def _panels(sims: dict, sc: str, T: float, letters: str) -> list[dict]:
                                             ("theta", "θ (rad)", "pendulum angle"),
                                             ("u", "u (V)", "control action")), letters,
                                            strict=True):
-        series = []
-        for d in DESIGNS:
-            t, y = cips_loops.decimated(sims[(d, sc)]["t"], sims[(d, sc)][sig])
-            series.append({"label": DESIGN_LABELS[d], "x": t, "y": y,
-                           "style": {"corrected": "-", "printed": "-.", "LQR": "--"}[d]})
-        panels.append({"title": f"({letter}) {what}, {SCENARIOS[sc]}", "xlabel": "t (s)",
-                       "ylabel": ylabel, "series": series, "xlim": [0.0, T]})
+        lines = [series(sims[(d, sc)]["t"], sims[(d, sc)][sig], DESIGN_LABELS[d],
+                        {"corrected": "-", "printed": "-.", "LQR": "--"}[d],
+                        n=cips_loops.MAX_POINTS) for d in DESIGNS]
+        panels.append(panel(f"({letter}) {what}, {SCENARIOS[sc]}", "t (s)", ylabel, lines,
+                            xlim=[0.0, T]))
     return panels
 
 
@@ -241,10 +240,10 @@ KD1_BASIS = ("Kd1 = 2.254 is a design input of the 5 x 5 solve (5.5.4.1: 'assume
 
 
 @study("ch5", "qrawcp", title="5.5.4 QRAWCP-PID for the CIPS", settings=SETTINGS)
-def qrawcp_cips(s: dict) -> StudyOutput:
+def qrawcp_cips(s: Settings) -> StudyOutput:
     out = StudyOutput()
     c = coefficients()
-    st_m = {"gravity": s["gravity"], "model": s["model"]}
+    st_m = s.pick("gravity", "model")
     for k in ("b1", "b2", "a2"):
         out.value(f"S5.5.4/{k}", c[k], settings=st_m)
     sym = symbolic_5_170()
@@ -254,11 +253,11 @@ def qrawcp_cips(s: dict) -> StudyOutput:
     p, lqr_poles = lqr_quartic(c)
     pr = printed_design(c, p)
     co = corrected_design(c, p)
-    st_d = st_m | {k: s[k] for k in ("weights", "lqr_realisation", "k1_reading")}
-    out.value("S5.5.4/lam5", pr["lam5"], corrected=co["lam5"], settings=st_d,
-              basis="as-printed-formula",
-              note=f"p1 = {p[1]:.4f}; the printed -46.1606 would need p1 = "
-                   f"{-46.1606 - KD[0] * c['b1'] + KD[1] * c['b2']:.4f}")
+    st_d = st_m | s.pick("weights", "lqr_realisation", "k1_reading")
+    lam5 = out.value("S5.5.4/lam5", pr["lam5"], corrected=co["lam5"], settings=st_d,
+                     basis="as-printed-formula",
+                     note=f"p1 = {p[1]:.4f}; the printed -46.1606 would need p1 = "
+                          f"{-46.1606 - KD[0] * c['b1'] + KD[1] * c['b2']:.4f}")
     for k, name in enumerate(GAIN_NAMES):
         if name == "Kd2":
             out.value("Eq5.178/Kd2", None, note="design input: 'assumed the same as in [1]'",
@@ -283,7 +282,7 @@ def qrawcp_cips(s: dict) -> StudyOutput:
 
     printed_poles = np.roots(char_poly(c, PRINTED_PROPOSED))
     rows = [
-        ["λ5 (pole location)", {"claim": "S5.5.4/lam5"}, {"value": co["lam5"]}],
+        ["λ5 (pole location)", lam5, {"value": co["lam5"]}],
         *[[n, {"claim": f"Eq5.178/{n}"}, {"value": co["gains"][k]}]
           for k, n in enumerate(GAIN_NAMES)],
     ]
@@ -304,7 +303,7 @@ def qrawcp_cips(s: dict) -> StudyOutput:
 
     gains = {"corrected": co["gains"], "printed": PRINTED_PROPOSED, "LQR": LQR_PID}
     sims = figure_5_42_sims(gains, s)
-    T = s["simulation"]["value"]["horizon"]
+    T = s.simulation["horizon"]
     panels = (_panels(sims, "ideal", T, "abc") + _panels(sims, "filter", T, "def")
               + _panels(sims, "noise", T, "ghi"))
     out.figure("Figure 5.42", "Output CIPS for D-filter cases: (a-c) without filter, (d-f) with "

@@ -56,13 +56,14 @@ from reports.cips_loops import (
     GRAVITY,
     HORIZON,
     INDICES,
+    MAX_POINTS,
     TABLE_5_1,
     THETA0,
     approx_coefficients,
-    decimated,
     simulate,
 )
-from reports.study import StudyOutput, setting, study
+from reports.kit import claim, panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch5"
 
@@ -229,7 +230,11 @@ def _true_poly_function():
     coeffs = {f"c{k}": c for k, c in enumerate(P.all_coeffs())}
     fn = codegen.generate("cips_true_polynomial", coeffs, (b1, b2, a3, *g),
                           doc="Coefficients (highest first) of 1 - P1 C1 + P2 C2 (5.16).",
-                          cse=False)
+                          cse=False, arg_docs={
+                              "b1": "cart-channel gain b1 of P1 = b1/s^2",
+                              "b2": "pendulum-channel gain b2 of P2 = b2/(s^2 - a3)",
+                              "a3": "pendulum-channel pole a3 of P2",
+                              **{s.name: f"PID gain {s.name}" for s in g}})
     return lambda *x: list(fn(*x).values())
 
 
@@ -296,16 +301,16 @@ def kharitonov_sbl(bounds: dict, loop: str, resolution: int = 121) -> dict:
 def _sbl_panel(res: dict, loop: str, title: str) -> dict:
     reg = res["region"]
     n = "1" if loop == "cart" else "2"
-    series = _ring_series(reg.polygons, "common stable region (all four)")
+    lines = _ring_series(reg.polygons, "common stable region (all four)")
     for lp, b in zip(res["loops"], reg.boundaries, strict=True):
         ok = np.isfinite(b["kp"]) & np.isfinite(b["ki"])
-        x, y = decimated(b["kp"][ok], b["ki"][ok])
-        series.append({"label": lp.label, "x": x, "y": y, "style": "-"})
-    series.append({"label": f"chosen (5.18): Kp{n} = {res['point'][0]}, Ki{n} = {res['point'][1]}",
-                   "x": [res["point"][0]], "y": [res["point"][1]], "style": ">"})
+        lines.append(series(b["kp"][ok], b["ki"][ok], lp.label, n=MAX_POINTS))
+    lines.append(series([res["point"][0]], [res["point"][1]],
+                        f"chosen (5.18): Kp{n} = {res['point'][0]}, Ki{n} = {res['point'][1]}",
+                        ">"))
     win = SBL_WINDOWS[loop]
-    return {"title": title, "xlabel": f"K_p{n}", "ylabel": f"K_i{n}", "series": series,
-            "xlim": list(win["kp_range"]), "ylim": list(win["ki_range"])}
+    return panel(title, f"K_p{n}", f"K_i{n}", lines, xlim=list(win["kp_range"]),
+                 ylim=list(win["ki_range"]))
 
 
 def nominal_sbl() -> dict:
@@ -335,13 +340,9 @@ def _sim_panels(sims: dict, keys: list, labels: dict, T: float) -> list[dict]:
     for sig, ylabel, title in (("x", "x (m)", "(a) cart position"),
                                ("theta", "θ (rad)", "(b) pendulum angle"),
                                ("u", "u (V)", "(c) control effort")):
-        series = []
-        for k in keys:
-            t, y = decimated(sims[k]["t"], sims[k][sig])
-            series.append({"label": labels[k], "x": t, "y": y,
-                           "style": "--" if k[0] == "LQR" else "-"})
-        panels.append({"title": title, "xlabel": "t (s)", "ylabel": ylabel, "series": series,
-                       "xlim": [0.0, T]})
+        lines = [series(sims[k]["t"], sims[k][sig], labels[k], "--" if k[0] == "LQR" else "-",
+                        n=MAX_POINTS) for k in keys]
+        panels.append(panel(title, "t (s)", ylabel, lines, xlim=[0.0, T]))
     return panels
 
 
@@ -354,47 +355,54 @@ TABLE_5_6_COLUMNS = ["From eq.", "s^4", "s^3", "s^2", "s^1", "s^0", "root 1", "r
                      "root 4", "root 5", "Im (pair)", "Im (pair, conj.)", "Remark"]
 
 
-def _root_id(tag: str, k: int, n: int, part: str) -> str:
-    return f"{tag}/root{n}/{part}" if n in PRINTED_COMPLEX.get(k, ()) else f"{tag}/root{n}"
+def _index_id(tab: str, case: str, sig: str, index: str) -> str:
+    """The claim id of one cell of Tables 5.7-5.10."""
+    return f"{tab}/{case}/{sig}/{index}"
 
 
-def _table_5_6_rows(rows: list[dict], prefix: str | None) -> list[list]:
-    """Table 5.6 rows: claim cells (``prefix`` given) or plain regenerated values."""
+def _index_table(out: StudyOutput, tab: str, title: str, notes: str) -> None:
+    """Tables 5.7-5.10: the indices (rows) of x and θ for every case (columns)."""
+    out.table(tab.replace("T", "Table "), title,
+              ["Perfor. indices"] + [f"{CASE_LABELS[c]} {sig}" for c in CASES
+                                     for sig in ("x", "θ")],
+              [[k] + [claim(_index_id(tab, c, sig, k)) for c in CASES for sig in ("x", "theta")]
+               for k in INDICES], notes=notes)
+    out.artifact(tab.replace("T", "Table "), "regenerated")
+
+
+def _table_5_6_rows(rows: list[dict]) -> list[list]:
+    """Table 5.6 rows of plain regenerated values (the ±20 % table: no claims)."""
     out = []
-    for k, r in enumerate(rows, start=1):
-        tag = f"{prefix}/r{k:02d}"
-        if prefix:
-            coeffs = [{"claim": f"{tag}/c{p}"} for p in range(4, -1, -1)]
-            roots = [{"claim": _root_id(tag, k, n, "re")} for n in range(1, 6)]
-            pair = PRINTED_COMPLEX.get(k, ())
-            ims = [{"claim": f"{tag}/root{n}/im"} for n in pair] or ["", ""]
-            remark = {"claim": f"{tag}/remark"}
-        else:
-            coeffs = [{"value": c} for c in r["coeffs"][1:]]
-            roots = [{"value": float(z.real)} for z in r["roots"]]
-            cz = [z for z in r["roots"] if abs(z.imag) > 1e-9][:2]
-            ims = [{"value": float(z.imag)} for z in cz] + [""] * (2 - len(cz))
-            remark = r["remark"]
-        out.append([r["eq"], *coeffs, *roots, *ims, remark])
+    for r in rows:
+        cz = [z for z in r["roots"] if abs(z.imag) > 1e-9][:2]
+        out.append([r["eq"], *[{"value": c} for c in r["coeffs"][1:]],
+                    *[{"value": float(z.real)} for z in r["roots"]],
+                    *[{"value": float(z.imag)} for z in cz] + [""] * (2 - len(cz)),
+                    r["remark"]])
     return out
 
 
-def _record_5_6(out: StudyOutput, rows: list[dict], st: dict) -> None:
+def _record_5_6(out: StudyOutput, rows: list[dict], st: dict) -> list[list]:
     """Claims of Table 5.6: coefficients, roots (re/im where the thesis prints a complex pair,
-    whatever the regenerated root is), remark."""
+    whatever the regenerated root is), remark; returns the table rows of their cells."""
+    table = []
     for k, r in enumerate(rows, start=1):
         tag = f"T5.6/r{k:02d}"
-        for p, c in zip(range(4, -1, -1), r["coeffs"][1:], strict=True):
-            out.value(f"{tag}/c{p}", c, settings=st)
+        coeffs = [out.value(f"{tag}/c{p}", c, settings=st)
+                  for p, c in zip(range(4, -1, -1), r["coeffs"][1:], strict=True)]
+        roots, ims = [], []
         for n, z in enumerate(r["roots"], start=1):
             if n in PRINTED_COMPLEX.get(k, ()):
-                out.value(f"{tag}/root{n}/re", z.real, settings=st)
-                out.value(f"{tag}/root{n}/im", z.imag, settings=st)
+                roots.append(out.value(f"{tag}/root{n}/re", z.real, settings=st))
+                ims.append(out.value(f"{tag}/root{n}/im", z.imag, settings=st))
             else:
-                out.value(f"{tag}/root{n}", z.real, settings=st,
-                          note="" if abs(z.imag) < 1e-9 else f"regenerated root is complex: "
-                                                              f"{z.real:.4f}{z.imag:+.4f}i")
-        out.value(f"{tag}/remark", r["remark"], settings=st)
+                roots.append(out.value(
+                    f"{tag}/root{n}", z.real, settings=st,
+                    note="" if abs(z.imag) < 1e-9 else f"regenerated root is complex: "
+                                                        f"{z.real:.4f}{z.imag:+.4f}i"))
+        remark = out.value(f"{tag}/remark", r["remark"], settings=st)
+        table.append([r["eq"], *coeffs, *roots, *(ims or ["", ""]), remark])
+    return table
 
 
 def _kharitonov_table(kh: dict) -> list[list]:
@@ -407,15 +415,15 @@ def _kharitonov_table(kh: dict) -> list[list]:
     return rows
 
 
-def _grid(s: dict, horizon: float | None = None, step: str = "dt") -> np.ndarray:
-    T, dt = horizon or s["horizon"]["value"], s[step]["value"]
+def _grid(s: Settings, horizon: float | None = None, step: str = "dt") -> np.ndarray:
+    T, dt = horizon or s.horizon, s[step]
     return np.linspace(0.0, T, int(round(T / dt)) + 1)
 
 
-def _sims(s: dict) -> dict:
+def _sims(s: Settings) -> dict:
     """Every linear simulation of the section, keyed ``(controller, scenario, case)``: one batch
     (exact linear plant = the Jacobian of the nonlinear model without friction, exact set)."""
-    N = s["derivative_filter"]["value"]["N"]
+    N = s.derivative_filter["N"]
     keys, runs = [], []
     for ctrl in CONTROLLERS:
         for case in CASES:
@@ -423,22 +431,22 @@ def _sims(s: dict) -> dict:
             runs.append({"gains": GAINS[ctrl], "case": case, "N": N})
         keys.append((ctrl, "gain", "max"))
         runs.append({"gains": GAINS[ctrl], "case": "max", "N": N,
-                     "input_gain": s["input_gain"]["value"]})
+                     "input_gain": s.input_gain})
         keys.append((ctrl, "delay", "max"))
         runs.append({"gains": GAINS[ctrl], "case": "max", "N": N,
-                     "input_delay": s["input_delay"]["value"]})
+                     "input_delay": s.input_delay})
     res = simulate(runs, _grid(s), model="linearised", set="exact", damping=False,
-                   theta0=s["theta0"]["value"])
+                   theta0=s.theta0)
     return dict(zip(keys, res, strict=True))
 
 
 @study("ch5", "robust", title="5.5.1 SBL for the perturbed CIPS (Kharitonov)", settings=SETTINGS)
-def perturbed_cips(s: dict) -> StudyOutput:
+def perturbed_cips(s: Settings) -> StudyOutput:
     out = StudyOutput()
-    frac, fJ = s["perturbation"]["value"], s["delta_J"]["value"]
-    ka = s["actuator_gain"]["value"]
-    st_p = {"perturbation": s["perturbation"]}
-    st_b = st_p | {"delta_J": s["delta_J"], "gravity": s["gravity"]}
+    frac, fJ = s.perturbation, s.delta_J
+    ka = s.actuator_gain
+    st_p = s.pick("perturbation")
+    st_b = st_p | s.pick("delta_J", "gravity")
 
     # Table 5.5
     t55 = table_5_5(frac)
@@ -461,7 +469,7 @@ def perturbed_cips(s: dict) -> StudyOutput:
     for k in BOUND_NAMES:
         out.value(f"Eq5.112/{k}", b[k], settings=st_b)
     sb = scaled_bounds(frac, fJ, ka)
-    st_k = st_b | {"actuator_gain": s["actuator_gain"]}
+    st_k = st_b | s.pick("actuator_gain")
     for coef, (lo, hi) in (("b1", ("x1", "y1")), ("b2", ("x2", "y2")), ("a3", ("x3", "y3"))):
         out.value(f"Eq5.112/{coef}/lo", sb[lo], settings=st_k)
         out.value(f"Eq5.112/{coef}/hi", sb[hi], settings=st_k)
@@ -486,7 +494,7 @@ def perturbed_cips(s: dict) -> StudyOutput:
                     "numbering of (5.78), (5.81)).")
 
     # Figures 5.14, 5.15: the SBL of the four Kharitonov polynomials and their common region
-    fb = scaled_bounds(s["sbl_figures_perturbation"]["value"], fJ, ka)
+    fb = scaled_bounds(s.sbl_figures_perturbation, fJ, ka)
     sbl = {loop: kharitonov_sbl(fb, loop) for loop in ("cart", "angle")}
     out.figure("Figure 5.14", "SBL of four Kharitonov polynomials for cart control (Kd1 = 5)",
                [_sbl_panel(sbl["cart"], "cart", "K_x^1..K_x^4, ±20 % (5.112)")],
@@ -504,60 +512,50 @@ def perturbed_cips(s: dict) -> StudyOutput:
 
     # Figure 5.22: nominal SBL (Section 5.5.2.2)
     nom = nominal_sbl()
-    cart_series = []
-    for kd, style in ((5.0, "-"), (4.0, "--")):
-        reg = nom["cart"][kd]
-        x, y = decimated(reg.kp, reg.ki)
-        cart_series.append({"label": f"SBL, Kd1 = {kd:g} (ω in [0, 5])", "x": x, "y": y,
-                            "style": style})
-    cart_series = _ring_series(nom["cart"][5.0].polygons, "stable region, Kd1 = 5") + cart_series
-    cart_series.append({"label": "chosen Kp1 = 6.9964, Ki1 = 0.2", "x": [GAINS["SBL"][0]],
-                        "y": [GAINS["SBL"][1]], "style": "+"})
-    ax, ay = decimated(nom["angle"].kp, nom["angle"].ki)
+    cart_series = _ring_series(nom["cart"][5.0].polygons, "stable region, Kd1 = 5") + [
+        series(nom["cart"][kd].kp, nom["cart"][kd].ki, f"SBL, Kd1 = {kd:g} (ω in [0, 5])", style,
+               n=MAX_POINTS) for kd, style in ((5.0, "-"), (4.0, "--"))] + [
+        series([GAINS["SBL"][0]], [GAINS["SBL"][1]], "chosen Kp1 = 6.9964, Ki1 = 0.2", "+")]
     angle_series = _ring_series(nom["angle"].polygons, "stable region, Kd2 = 10") + [
-        {"label": "SBL, Kd2 = 10 (ω in [0, 1])", "x": ax, "y": ay, "style": "-"},
-        {"label": "chosen Kp2 = 50.3294, Ki2 = 5", "x": [GAINS["SBL"][3]],
-         "y": [GAINS["SBL"][4]], "style": "+"}]
+        series(nom["angle"].kp, nom["angle"].ki, "SBL, Kd2 = 10 (ω in [0, 1])", n=MAX_POINTS),
+        series([GAINS["SBL"][3]], [GAINS["SBL"][4]], "chosen Kp2 = 50.3294, Ki2 = 5", "+")]
     out.figure("Figure 5.22", "Stability boundary locus for CIP system (a) Cart position control "
                "(b) Angle control",
-               [{"title": "(a) cart: K_i1 = K_d1 ω², K_p1 = ω²/b1", "xlabel": "K_p1",
-                 "ylabel": "K_i1", "series": cart_series, "xlim": [-0.5, 8.0],
-                 "ylim": [-10.0, 160.0]},
-                {"title": "(b) angle: K_i2 = K_d2 ω², K_p2 = (ω² + a3)/b2", "xlabel": "K_p2",
-                 "ylabel": "K_i2", "series": angle_series, "xlim": [0.0, 60.0],
-                 "ylim": [-1.0, 12.0]}],
+               [panel("(a) cart: K_i1 = K_d1 ω², K_p1 = ω²/b1", "K_p1", "K_i1", cart_series,
+                      xlim=[-0.5, 8.0], ylim=[-10.0, 160.0]),
+                panel("(b) angle: K_i2 = K_d2 ω², K_p2 = (ω² + a3)/b2", "K_p2", "K_i2",
+                      angle_series, xlim=[0.0, 60.0], ylim=[-1.0, 12.0])],
                note="Nominal approximated coefficients with alpha = 15: b1 = {b1:.4f}, "
                     "b2 = {b2:.4f}, a3 = {a3:.4f}.".format(**nom["coefficients"]))
     out.artifact("Figure 5.22", "regenerated")
 
     # Table 5.6: the 16 polynomials as the thesis forms them (+-10 %), and at +-20 %
-    f56 = s["table_5_6_perturbation"]["value"]
-    st6 = {"table_5_6_perturbation": s["table_5_6_perturbation"], "gravity": s["gravity"],
-           "actuator_gain": s["actuator_gain"]}
+    f56 = s.table_5_6_perturbation
+    st6 = s.pick("table_5_6_perturbation", "gravity", "actuator_gain")
     rows10 = sixteen(scaled_bounds(f56, f56, ka))
-    _record_5_6(out, rows10, st6)
+    rows10_cells = _record_5_6(out, rows10, st6)
     out.table("Table 5.6", "Roots of sixteen Kharitonov polynomials (as the thesis forms them, "
-              f"±{100 * f56:g} %)", TABLE_5_6_COLUMNS, _table_5_6_rows(rows10, "T5.6"),
+              f"±{100 * f56:g} %)", TABLE_5_6_COLUMNS, rows10_cells,
               notes="Regenerated with ±10 % perturbations (also of J), which reproduces every "
                     "printed digit; the text says ±20 % (see the next table). These are not "
                     "characteristic polynomials of the two-loop system (x-loop sign).")
     out.artifact("Table 5.6", "regenerated")
     rows20 = sixteen(sb)
     out.table("Table 5.6 (±20 %)", "The sixteen polynomials at the ±20 % bounds (5.112) the text "
-              "states", TABLE_5_6_COLUMNS, _table_5_6_rows(rows20, None),
+              "states", TABLE_5_6_COLUMNS, _table_5_6_rows(rows20),
               notes=f"{sum(r['remark'] != 'Stable' for r in rows20)} of 16 are unstable: with the "
                     "bounds the text states, the thesis's own test fails.")
     n20 = sum(r["remark"] != "Stable" for r in rows20)
     out.value("S5.5.1.4/verdict/thesis16_pm20", "Stable" if n20 == 0 else "Unstable",
               settings=st_k, note=f"{n20} of the 16 thesis polynomials at ±20 % are unstable")
-    bx = s["box"]["value"]
+    bx = s.box
     verdicts = {}
     for ctrl in CONTROLLERS:
         verdicts[ctrl] = true_box(GAINS[ctrl], bx["perturbation"], bx["dense"], bx["seed"])
     verdicts["SBL10"] = true_box(GAINS["SBL"], f56, bx["dense"], bx["seed"])
     tb = verdicts["SBL"]["result"]
     out.value("S5.5.1.4/verdict/true_box", "Stable" if tb.stable else "Unstable",
-              settings={"box": s["box"], "gravity": s["gravity"]},
+              settings=s.pick("box", "gravity"),
               note=f"true loop 1 - P1 C1 + P2 C2 over the ±20 % box: {tb.n_unstable_vertices} of "
                    f"{tb.n_vertices} vertices ({', '.join(verdicts['SBL']['unstable_corners'])} "
                    f"in M, m, L, J) and {tb.n_unstable_dense} of {tb.n_dense} sampled points "
@@ -582,39 +580,31 @@ def perturbed_cips(s: dict) -> StudyOutput:
 
     # simulations
     sims = _sims(s)
-    st_sim = {k: s[k] for k in ("model", "horizon", "dt", "derivative_filter", "theta0",
-                                "cases", "gravity", "actuator_gain")}
+    st_sim = s.pick("model", "horizon", "dt", "derivative_filter", "theta0", "cases", "gravity",
+                    "actuator_gain")
     for tab, ctrl in (("T5.7", "LQR"), ("T5.8", "SBL")):
         for case in CASES:
             r = sims[(ctrl, "linear", case)]
             ind = indices_of(r["t"], r["x"], r["theta"])
             for sig in ("x", "theta"):
                 for k in INDICES:
-                    out.value(f"{tab}/{case}/{sig}/{k}", ind[sig][k], settings=st_sim)
-    for tab, _ctrl, title in (("T5.7", "LQR", "Performance indices using LQR PID [1] for linear "
-                                              "model"),
-                             ("T5.8", "SBL", "Performance indices using proposed PID for linear "
-                                             "model")):
-        out.table(tab.replace("T", "Table "), title,
-                  ["Perfor. indices"] + [f"{CASE_LABELS[c]} {sig}" for c in CASES
-                                         for sig in ("x", "θ")],
-                  [[k] + [{"claim": f"{tab}/{c}/{sig}/{k}"} for c in CASES
-                          for sig in ("x", "theta")] for k in INDICES],
-                  notes="Exact linear plant, θ(0) = 0.1 rad, 10 s, derivative filter N = 100 on "
-                        "the measurement (no kick).")
-        out.artifact(tab.replace("T", "Table "), "regenerated")
-    T = s["horizon"]["value"]
+                    out.value(_index_id(tab, case, sig, k), ind[sig][k], settings=st_sim)
+    for tab, title in (("T5.7", "Performance indices using LQR PID [1] for linear model"),
+                       ("T5.8", "Performance indices using proposed PID for linear model")):
+        _index_table(out, tab, title, "Exact linear plant, θ(0) = 0.1 rad, 10 s, derivative "
+                                      "filter N = 100 on the measurement (no kick).")
+    T = s.horizon
     labels = {(c, sc, k): f"{LABELS[c]}, {CASE_LABELS[k]}" for c in CONTROLLERS
               for sc in ("linear", "gain", "delay") for k in CASES}
     out.figure("Figure 5.16", "Response of CIPS without disturbance (linear interval model)",
                _sim_panels(sims, [(c, "linear", k) for c in CONTROLLERS for k in CASES],
                            labels, T), layout=[1, 3])
     out.figure("Figure 5.17", "Effects of decreasing input gain at +20% perturbed CIP linear "
-               f"model (input gain {s['input_gain']['value']:g})",
+               f"model (input gain {s.input_gain:g})",
                _sim_panels(sims, [(c, "gain", "max") for c in CONTROLLERS], labels, T),
                layout=[1, 3])
     out.figure("Figure 5.18", "Effect of time delay input at +20% perturbed CIP linear model "
-               f"(delay {s['input_delay']['value']:g} s)",
+               f"(delay {s.input_delay:g} s)",
                _sim_panels(sims, [(c, "delay", "max") for c in CONTROLLERS], labels, T),
                layout=[1, 3])
     for f in ("Figure 5.16", "Figure 5.17", "Figure 5.18"):
@@ -626,17 +616,17 @@ def perturbed_cips(s: dict) -> StudyOutput:
     return out
 
 
-def _nonlinear(out: StudyOutput, s: dict) -> None:
+def _nonlinear(out: StudyOutput, s: Settings) -> None:
     """Tables 5.9, 5.10, Figure 5.19 (nonlinear model, (5.64)/(5.67) read as the full nonlinear
     CIPS of Appendix A with Table 5.1's friction b and damping d) and the simulated counterpart
     of the hardware Table 5.11 / Figure 5.21."""
-    N = s["derivative_filter"]["value"]["N"]
+    N = s.derivative_filter["N"]
     keys = [(c, k) for c in CONTROLLERS for k in CASES]
     res = simulate([{"gains": GAINS[c], "case": k, "N": N} for c, k in keys],
-                   _grid(s, step="dt_nonlinear"), model="nonlinear", theta0=s["theta0"]["value"])
+                   _grid(s, step="dt_nonlinear"), model="nonlinear", theta0=s.theta0)
     sims = {(c, "nonlinear", k): r for (c, k), r in zip(keys, res, strict=True)}
-    st = {k: s[k] for k in ("horizon", "dt_nonlinear", "derivative_filter", "theta0", "cases",
-                            "gravity", "actuator_gain")}
+    st = s.pick("horizon", "dt_nonlinear", "derivative_filter", "theta0", "cases", "gravity",
+                "actuator_gain")
     st["model"] = setting("nonlinear (Appendix A, with b and d of Table 5.1), RK4 at dt",
                           "5.5.1.5(b): 'the non-linear model using (5.64) and (5.67)'")
     for tab, ctrl in (("T5.9", "LQR"), ("T5.10", "SBL")):
@@ -645,30 +635,25 @@ def _nonlinear(out: StudyOutput, s: dict) -> None:
             ind = indices_of(r["t"], r["x"], r["theta"])
             for sig in ("x", "theta"):
                 for k in INDICES:
-                    out.value(f"{tab}/{case}/{sig}/{k}", ind[sig][k], settings=st)
+                    out.value(_index_id(tab, case, sig, k), ind[sig][k], settings=st)
     for tab, title in (("T5.9", "Performance indices using LQR PID [1] for non-linear model"),
                        ("T5.10", "Performance indices using proposed PID for non-linear model")):
-        out.table(tab.replace("T", "Table "), title,
-                  ["Perfor. indices"] + [f"{CASE_LABELS[c]} {sig}" for c in CASES
-                                         for sig in ("x", "θ")],
-                  [[k] + [{"claim": f"{tab}/{c}/{sig}/{k}"} for c in CASES
-                          for sig in ("x", "theta")] for k in INDICES],
-                  notes="Nonlinear CIPS (numeric.cips), θ(0) = 0.1 rad, 10 s, N = 100. ERRATA: "
-                        "these tables do not regenerate from any nonlinear model tried.")
-        out.artifact(tab.replace("T", "Table "), "regenerated")
-    T = s["horizon"]["value"]
+        _index_table(out, tab, title, "Nonlinear CIPS (numeric.cips), θ(0) = 0.1 rad, 10 s, "
+                                      "N = 100. ERRATA: these tables do not regenerate from any "
+                                      "nonlinear model tried.")
+    T = s.horizon
     labels = {(c, "nonlinear", k): f"{LABELS[c]}, {CASE_LABELS[k]}" for c, k in keys}
     out.figure("Figure 5.19", "Response of non-linear model using LQR PID and Proposed PID",
                _sim_panels(sims, list(labels), labels, T), layout=[1, 3])
     out.artifact("Figure 5.19", "regenerated")
 
-    hw = s["hardware_counterpart"]["value"]
+    hw = s.hardware_counterpart
     hk = [("SBL", k) for k in hw["cases"]]
     hres = simulate([{"gains": GAINS["SBL"], "case": k, "N": N} for _, k in hk],
                     _grid(s, hw["horizon"], "dt_nonlinear"), model="nonlinear",
                     theta0=hw["theta0"])
     hsims = {(c, "hardware", k): r for (c, k), r in zip(hk, hres, strict=True)}
-    sth = st | {"hardware_counterpart": s["hardware_counterpart"]}
+    sth = st | s.pick("hardware_counterpart")
     for (_, k), r in zip(hk, hres, strict=True):
         ind = indices_of(r["t"], r["x"], r["theta"])
         for sig in ("x", "theta"):

@@ -46,11 +46,12 @@ import numpy as np
 from derive.adaptive import thesis_law
 from numeric import lfc
 from numeric.adaptive import simulate_adaptive, simulate_adaptive_lfc
-from numeric.indices import baseline_share, performance_indices
+from numeric.indices import baseline_share
 from numeric.lfc_comparison import METHODS, comparison_gains
 from numeric.simulate import PID
 from reports import content
-from reports.study import StudyOutput, decimate, pick, setting, study
+from reports.kit import divergence_bound, indices, panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch6"
 
@@ -63,6 +64,9 @@ CASES = {
 }
 
 SETTINGS = {
+    "divergence_bound": divergence_bound(
+        1e3, "a run diverged (its indices are unbounded) when an output (Δf in Hz, or any output "
+             "of the two-area case) is non-finite or beyond 1e3 at some sample"),
     "alpha": setting(1.0, "not printed; ERRATA: implied alpha = 1"),
     "w0": setting(1.0, "printed: the algorithm starts with w1 = w2 = 1 (the fixed sum)"),
     "eps": setting(1e-6, "regularised division x y/(y^2 + eps^2) of the ratio of rates"),
@@ -92,19 +96,13 @@ SETTINGS = {
 
 
 # --------------------------------------------------------------------------------- runs
-def _freeze(settings: dict) -> tuple:
-    def frozen(v):
-        return tuple(sorted(v.items())) if isinstance(v, dict) else v
-    return tuple(sorted((k, frozen(v["value"])) for k, v in settings.items()))
-
-
 RUNS = ("c1", "c2", "sum", "proposed", "alpha2")
 
 
 @functools.lru_cache(maxsize=2)
-def _run_all(key: tuple) -> dict:
+def _run_all(key: str) -> dict:
     """Both cases in one :func:`simulate_adaptive` batch (cases x runs x plants)."""
-    s = dict(key)
+    s = Settings.from_key(key)
     gains = comparison_gains("nonreheat")
     hor, dt = float(s["horizon"]), float(s["dt"])
     t = np.linspace(0.0, hor, int(round(hor / dt)) + 1)
@@ -129,34 +127,31 @@ def _run_all(key: tuple) -> dict:
            for c in CASES}
     for b, (c, r, p) in enumerate(order):
         df = -res.e[b]
-        ok = bool(np.all(np.isfinite(df)) and np.max(np.abs(df)) < 1e3)
-        idx = None
-        if ok:
-            d = performance_indices(t, df)
-            idx = {q: float(d[q]) for q in ("ISE", "IAE", "ITSE", "ITAE")}
+        idx = indices(t, df, bound=s.divergence_bound)
+        ok = idx is not None
         out[c]["runs"][(r, list(SCALES)[p])] = {"df": df if ok else None, "w": res.w[b],
                                                 "idx": idx, "discarded": int(res.discarded[b])}
     return out
 
 
-def run_case(case: str, settings: dict) -> dict:
+def run_case(case: str, settings: Settings) -> dict:
     """Every run of ``case`` (``"case1"``, ``"case2"``): ``runs[(run, plant)]`` with ``run`` in
     :data:`RUNS` and ``plant`` in :data:`SCALES`; ``df`` (Hz, None if diverged), ``w`` [2, nt],
     ``idx`` (ISE, IAE, ITSE, ITAE or None)."""
-    return _run_all(_freeze(settings))[case]
+    return _run_all(Settings.of(settings).key())[case]
 
 
 # -------------------------------------------------------------------------------- study
 LABEL = {"proposed": "Proposed (adaptive, alpha = 1)", "sum": "Fixed sum (alpha = 0)"}
 
 
-def _label(case_res: dict, run: str, settings: dict) -> str:
+def _label(case_res: dict, run: str, settings: Settings) -> str:
     if run in ("c1", "c2"):
         n = case_res["names"][0 if run == "c1" else 1]
         g = case_res["gains"][n]
         return f"{METHODS[n][0]} {METHODS[n][1]} ({g.origin})"
     if run == "alpha2":
-        return f"Adaptive, alpha = {settings['alpha_sensitivity']['value']:g}"
+        return f"Adaptive, alpha = {settings.alpha_sensitivity:g}"
     return LABEL[run]
 
 
@@ -165,13 +160,13 @@ def _claim_row(run: str, res: dict) -> str:
 
 
 @study(CHAPTER, "adaptive", title="6.4.2 Adaptive policy for LFC", settings=SETTINGS)
-def adaptive_lfc(settings: dict) -> StudyOutput:
+def adaptive_lfc(settings: Settings) -> StudyOutput:
     out = StudyOutput()
-    used = pick(settings, *[k for k in SETTINGS if k != "case3"])
+    used = settings.pick(*[k for k in SETTINGS if k != "case3"])
     # echoed from the settings the simulations read (s["w0"], s["load"] above)
-    out.value("S6.4.2/w0", settings["w0"]["value"], note="initial weights w1 = w2 used",
+    out.value("S6.4.2/w0", settings.w0, note="initial weights w1 = w2 used",
               basis="input")
-    out.value("S6.4.2/load", settings["load"]["value"], note="load step used (p.u. MW) in the "
+    out.value("S6.4.2/load", settings.load, note="load step used (p.u. MW) in the "
               "single-area cases", basis="input")
     results = {c: run_case(c, settings) for c in CASES}
     rows, shares = [], []
@@ -237,38 +232,30 @@ def _text_claims(out: StudyOutput, case: str, res: dict, used: dict) -> None:
     del idx
 
 
-def _figures(out: StudyOutput, case: str, res: dict, settings: dict) -> None:
+def _figures(out: StudyOutput, case: str, res: dict, settings: Settings) -> None:
     t = res["t"]
     style = {"c1": ":", "c2": "-.", "sum": "--", "proposed": "-", "alpha2": "-"}
 
-    def series(plant, runs):
-        ss = []
-        for r in runs:
-            df = res["runs"][(r, plant)]["df"]
-            if df is None:
-                continue
-            x, y = decimate(t, df)
-            ss.append({"label": _label(res, r, settings), "x": x, "y": y, "style": style[r]})
-        return ss
+    def lines(plant, runs):  # the bounded runs
+        return [series(t, res["runs"][(r, plant)]["df"], _label(res, r, settings), style[r])
+                for r in runs if res["runs"][(r, plant)]["df"] is not None]
 
     f1, f2 = CASES[case]["figs"]
-    resp = {"title": "(a) frequency deviation, nominal", "xlabel": "t (s)",
-            "ylabel": "Δf (Hz)", "series": series("nominal", ("c1", "c2", "sum", "proposed"))}
+    resp = panel("(a) frequency deviation, nominal", "t (s)", "Δf (Hz)",
+                 lines("nominal", ("c1", "c2", "sum", "proposed")))
     wser = []
     for run in ("proposed", "alpha2"):
         w = res["runs"][(run, "nominal")]["w"]
         if not np.all(np.isfinite(w)):
             continue
-        for k, n in enumerate(res["names"]):
-            x, y = decimate(t, w[k])
-            wser.append({"label": f"w{k + 1} {METHODS[n][0]} ({_label(res, run, settings)})",
-                         "x": x, "y": y, "style": "-" if run == "proposed" else "--"})
-    wpanel = {"title": "(b) weights", "xlabel": "t (s)", "ylabel": "w", "series": wser}
+        wser += [series(t, w[k], f"w{k + 1} {METHODS[n][0]} ({_label(res, run, settings)})",
+                        "-" if run == "proposed" else "--") for k, n in enumerate(res["names"])]
+    wpanel = panel("(b) weights", "t (s)", "w", wser)
     n = case[-1]
     out.figure(f1, f"Time response and weight update pattern for Case {n}", [resp, wpanel],
                note="Candidates as in Table 6.9; the fixed sum is the adaptive run's start.")
-    panels = [{"title": f"({'ab'[i]}) {p} plant (x{SCALES[p]:g})", "xlabel": "t (s)",
-               "ylabel": "Δf (Hz)", "series": series(p, ("c1", "c2", "sum", "proposed"))}
+    panels = [panel(f"({'ab'[i]}) {p} plant (x{SCALES[p]:g})", "t (s)", "Δf (Hz)",
+                    lines(p, ("c1", "c2", "sum", "proposed")))
               for i, p in enumerate(("lower", "upper"))]
     out.figure(f2, f"Response under parametric uncertainty in Case {n}", panels)
     out.artifact(f1, "regenerated")
@@ -342,8 +329,8 @@ CASE3 = ("anwar_pan", "padhan_majhi")
 
 
 @functools.lru_cache(maxsize=2)
-def _run_case3(key: tuple, gkey: tuple) -> dict:
-    s = dict(key)
+def _run_case3(key: str, gkey: tuple) -> dict:
+    s = Settings.from_key(key)
     c3 = dict(s["case3"])
     hor, dt = float(s["horizon"]), float(s["dt"])
     t = np.linspace(0.0, hor, int(round(hor / dt)) + 1)
@@ -363,20 +350,15 @@ def _run_case3(key: tuple, gkey: tuple) -> dict:
                                 w0=np.array([w_of[r] for r in RUNS]), eps=float(s["eps"]))
     out = {"t": t, "names": CASE3, "runs": {}, "outputs": res.settings["outputs"]}
     for b, r in enumerate(RUNS):
-        y = res.y[b]
-        ok = bool(np.all(np.isfinite(y)) and np.max(np.abs(y)) < 1e3)
-        idx = None
-        if ok:
-            idx = {}
-            for area in (1, 2):
-                d = performance_indices(t, y[1 + area])  # rows ACE1, ACE2, df1, df2, ...
-                idx[area] = {q: float(d[q]) for q in INDICES}
+        y = res.y[b]  # rows ACE1, ACE2, df1, df2, ...: the rule looks at every output
+        idx = indices(t, {1: y[2], 2: y[3]}, bound=s.divergence_bound, of=y, names=INDICES)
+        ok = idx is not None
         out["runs"][r] = {"df": (y[2], y[3]) if ok else None, "ptie": y[4] if ok else None,
                           "w": res.w[b], "idx": idx, "discarded": int(res.discarded[b])}
     return out
 
 
-def run_case3(settings: dict, gains=None) -> dict:
+def run_case3(settings: Settings, gains=None) -> dict:
     """Every run of Case 3: ``runs[run]`` (``run`` in :data:`RUNS`) with ``df`` (Δf1, Δf2 in
     Hz; None if diverged), ``ptie`` (ΔP_tie,1), ``w`` [2, nt], ``idx[area]`` (ISE, ITSE of that
     area's Δf).  ``gains``: ``{method: GainSet}`` (default
@@ -384,13 +366,14 @@ def run_case3(settings: dict, gains=None) -> dict:
     used in both areas)."""
     gains = comparison_gains("nonreheat") if gains is None else gains
     gkey = tuple((n, tuple(gains[n].gains)) for n in CASE3)
-    out = dict(_run_case3(_freeze(settings), gkey))
+    out = dict(_run_case3(Settings.of(settings).key(), gkey))
     out["gains"] = {n: gains[n] for n in CASE3}
     return out
 
 
-def _case3(out: StudyOutput, settings: dict, gains=None) -> None:
+def _case3(out: StudyOutput, settings: Settings, gains=None) -> None:
     """Figure 6.20 (Δf1, Δf2, ΔP_tie,1, weights) and the table of Case 3 indices."""
+    settings = Settings.of(settings)
     res = run_case3(settings, gains)
     t = res["t"]
     style = {"c1": ":", "c2": "-.", "sum": "--", "proposed": "-", "alpha2": "-"}
@@ -401,30 +384,23 @@ def _case3(out: StudyOutput, settings: dict, gains=None) -> None:
             return f"{METHODS[n][0]} {METHODS[n][1]} ({res['gains'][n].origin})"
         return _label(res, r, settings)
 
-    def panel(title, ylabel, pick_y):
-        ser = []
-        for r in ("c1", "c2", "sum", "proposed"):
-            run = res["runs"][r]
-            if run["df"] is None:
-                continue
-            x, y = decimate(t, pick_y(run))
-            ser.append({"label": label(r), "x": x, "y": y, "style": style[r]})
-        return {"title": title, "xlabel": "t (s)", "ylabel": ylabel, "series": ser}
+    def response(title, ylabel, pick_y):  # the bounded runs
+        return panel(title, "t (s)", ylabel, [
+            series(t, pick_y(res["runs"][r]), label(r), style[r])
+            for r in ("c1", "c2", "sum", "proposed") if res["runs"][r]["df"] is not None])
 
     wser = []
     for r in ("proposed", "alpha2"):
         w = res["runs"][r]["w"]
         if not np.all(np.isfinite(w)):
             continue
-        for k, n in enumerate(res["names"]):
-            x, y = decimate(t, w[k])
-            wser.append({"label": f"w{k + 1} {METHODS[n][0]} ({label(r)})", "x": x, "y": y,
-                         "style": "-" if r == "proposed" else "--"})
-    panels = [panel("(a) Δf1", "Δf1 (Hz)", lambda run: run["df"][0]),
-              panel("(b) Δf2", "Δf2 (Hz)", lambda run: run["df"][1]),
-              panel("(c) tie-line power", "ΔP_tie,1 (p.u.)", lambda run: run["ptie"]),
-              {"title": "(d) weights", "xlabel": "t (s)", "ylabel": "w", "series": wser}]
-    c3 = settings["case3"]["value"]
+        wser += [series(t, w[k], f"w{k + 1} {METHODS[n][0]} ({label(r)})",
+                        "-" if r == "proposed" else "--") for k, n in enumerate(res["names"])]
+    panels = [response("(a) Δf1", "Δf1 (Hz)", lambda run: run["df"][0]),
+              response("(b) Δf2", "Δf2 (Hz)", lambda run: run["df"][1]),
+              response("(c) tie-line power", "ΔP_tie,1 (p.u.)", lambda run: run["ptie"]),
+              panel("(d) weights", "t (s)", "w", wser)]
+    c3 = settings.case3
     out.figure("Figure 6.20", "Time response for Case 3", panels, layout=[2, 2],
                note=(f"Two areas, B = {c3['B']:g}, 2 pi T12 = {2 * np.pi * c3['T12']:.4g}; "
                      f"{c3['load']:g} p.u. load in area 1 at t = {c3['t_load']:g} s; "
@@ -442,12 +418,12 @@ def _case3(out: StudyOutput, settings: dict, gains=None) -> None:
         rows.append(cells)
     wp = res["runs"]["proposed"]["w"][:, -1]
     out.table("S6.4.2 Case 3", "Case 3 (two areas): indices of each area's Δf (Hz) over "
-              f"{settings['horizon']['value']:g} s and the final weights (not printed)",
+              f"{settings.horizon:g} s and the final weights (not printed)",
               ["Method", *[f"area {a} {q}" for a in (1, 2) for q in INDICES],
                "final w1", "final w2"], rows,
               notes="The thesis prints no numbers for Case 3 (text only: 'follows [59] and "
                     "less weightage is given to [208]'), so these are computed values, not "
-                    f"claims. Adaptive run (alpha = {settings['alpha']['value']:g}): final "
+                    f"claims. Adaptive run (alpha = {settings.alpha:g}): final "
                     f"w1 ([59]) = {wp[0]:.6g}, w2 ([208]) = {wp[1]:.6g} "
                     f"({'w1 > w2' if wp[0] > wp[1] else 'w1 <= w2'}). Raw units (Hz^2 s, "
                     "Hz^2 s^2); candidate gains from numeric.lfc_comparison (origin in the "

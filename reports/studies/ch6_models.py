@@ -108,7 +108,7 @@ def models_study(settings):
         wp = nwc.worst_case(model, printed=True) if model == "reheat" else None
         for k, v in enumerate(w.g3):
             out.value(f"S6.4.1.2/{case}/G3/s{k}", v,
-                      settings={"reheat_g3_form": settings["reheat_g3_form"]}
+                      settings=settings.pick("reheat_g3_form")
                       if model == "reheat" else {},
                       note="" if wp is None else f"with (6.4) as printed: {wp.g3[k]:.6g}")
         wrows.append([f"6.4.1.2 {case} ({model})", _poly(w.lower), _poly(w.upper),

@@ -42,7 +42,8 @@ from numeric.lqr import canonical_form, lqr
 from numeric.simulate import PID
 from numeric.worst_case import THESIS_BOXES, worst_case
 from reports import content
-from reports.study import StudyOutput, decimate, pick, setting, study
+from reports.kit import INDICES, panel, series
+from reports.study import Settings, StudyOutput, setting, study
 
 CHAPTER = "ch6"
 
@@ -50,7 +51,6 @@ DATA = Path(__file__).resolve().parent.parent / "data" / "appendix_c"
 AREAS = ("G3", "G7", "G9")
 #: the buses of the regulating units in Table C.1's numbering (generator buses 1-10)
 AREA_BUS = {"G3": 3, "G7": 7, "G9": 9}
-INDICES = ("ISE", "IAE", "ITSE", "ITAE")
 #: Table 6.8 prints ISE, ITSE x 1e-6 and IAE, ITAE x 1e-4
 SCALE = {"ISE": 1e-6, "IAE": 1e-4, "ITSE": 1e-6, "ITAE": 1e-4}
 #: Case 4's printed data (used as given; claims compare the values the study used)
@@ -243,19 +243,19 @@ def _design(hmax: float, q: tuple, rule: str, starts: int) -> dict:
             "infer": inf, "plants": plants}
 
 
-def _params(settings: dict) -> lfc.MultiArea:
+def _params(settings: Settings) -> lfc.MultiArea:
     base = lfc.nominal("newengland")
-    ties = tuple((int(i), int(j), float(T)) for i, j, T in settings["ties"]["value"])
+    ties = tuple((int(i), int(j), float(T)) for i, j, T in settings.ties)
     return lfc.MultiArea(base.areas, ties)
 
 
-def simulate_case4(settings: dict, gains=PRINTED_GAINS) -> dict:
+def simulate_case4(settings: Settings, gains=PRINTED_GAINS) -> dict:
     """Case 4 with and without GRC/GDB: {"linear"|"nonlinear": LfcResult}."""
-    s = {k: v["value"] for k, v in settings.items()}
+    s = Settings.of(settings)
     hor, dt = s["horizon"], s["dt"]
     t = np.linspace(0.0, hor, int(round(hor / dt)) + 1)
     pid = PID(*(float(g) for g in gains))
-    p = _params(settings)
+    p = _params(s)
     kw = dict(load=LOADS, t_load=LOAD_TIMES, N=None)
     lin = lfc.simulate_lfc("newengland", p, (pid, pid, pid), t, **kw)
     nl = lfc.simulate_lfc("newengland", p, (pid, pid, pid), t, grc={"rate": s["grc_rate"]},
@@ -271,7 +271,7 @@ def _idx(t, df) -> dict:
 # --------------------------------------------------------------------------------- study
 @study(CHAPTER, "newengland", title="6.4.1.3 New England (10 machine 39 bus) power system",
        settings=SETTINGS)
-def newengland(settings: dict) -> StudyOutput:
+def newengland(settings: Settings) -> StudyOutput:
     out = StudyOutput()
     _inputs(out, settings)
     _appendix(out)
@@ -280,7 +280,8 @@ def newengland(settings: dict) -> StudyOutput:
     return out
 
 
-def _inputs(out: StudyOutput, settings: dict) -> None:
+def _inputs(out: StudyOutput, settings: Settings) -> None:
+    settings = Settings.of(settings)
     areas = lfc.nominal("newengland").areas
     bus = {r[0]: r for r in appendix_c()["bus"]}
     rows = []
@@ -300,16 +301,16 @@ def _inputs(out: StudyOutput, settings: dict) -> None:
     out.artifact("Table 6.7", "rendered-input")
     # Case 4 data, as the study uses them
     R = {a.R for a in areas}
-    used = pick(settings, "grc_rate", "gdb")
+    used = settings.pick("grc_rate", "gdb")
     out.value("S6.4.1.3/case4/R", R.pop() if len(R) == 1 else None, basis="input",
               note="R of every area in numeric.lfc.nominal('newengland')")
-    out.value("S6.4.1.3/case4/P_up", settings["grc_rate"]["value"], settings=used,
+    out.value("S6.4.1.3/case4/P_up", settings.grc_rate, settings=used,
               note="the GRC rising rate used", basis="input")
-    out.value("S6.4.1.3/case4/P_down", -settings["grc_rate"]["value"], settings=used,
+    out.value("S6.4.1.3/case4/P_down", -settings.grc_rate, settings=used,
               note="the GRC falling rate used", basis="input")
-    out.value("S6.4.1.3/case4/N1", settings["gdb"]["value"]["N1"], settings=used,
+    out.value("S6.4.1.3/case4/N1", settings.gdb["N1"], settings=used,
               basis="input")
-    out.value("S6.4.1.3/case4/N2", settings["gdb"]["value"]["N2"], settings=used,
+    out.value("S6.4.1.3/case4/N2", settings.gdb["N2"], settings=used,
               basis="input")
     box = THESIS_BOXES["newengland"]
     for k, (lo, hi) in box.items():
@@ -358,27 +359,29 @@ def _appendix(out: StudyOutput) -> None:
         "not use these tables: it uses the reduced model (6.33) with Table 6.7 (ERRATA)."))
 
 
-def _worst_and_gains(out: StudyOutput, settings: dict) -> None:
-    s = {k: v["value"] for k, v in settings.items()}
+def _worst_and_gains(out: StudyOutput, settings: Settings) -> None:
+    settings = Settings.of(settings)
+    s = Settings.of(settings)
     res = _design(float(s["g3_H_max"]), tuple(s["design_q"]), s["design_rule"],
                   int(s["infer_starts"]))
     wcp, wc, d = res["wc_printed"], res["wc"], res["design"]
-    st_g3 = pick(settings, "g3_H_max")
+    st_g3 = settings.pick("g3_H_max")
+    g3_cells = []
     for k in range(4):
         corr = wc.g3[k] if abs(wc.g3[k] - wcp.g3[k]) > 1e-12 else None
-        out.value(f"S6.4.1.3/G3/c{k}", wcp.g3[k], corrected=corr, settings=st_g3,
-                  note="g3 (constant term first) over the printed box H in [26, 34]"
-                       + ("" if corr is None else f"; with H <= {s['g3_H_max']:g}: {corr:.6g}"))
+        note = ("g3 (constant term first) over the printed box H in [26, 34]"
+                + ("" if corr is None else f"; with H <= {s['g3_H_max']:g}: {corr:.6g}"))
+        g3_cells.append(out.value(f"S6.4.1.3/G3/c{k}", wcp.g3[k], corrected=corr,
+                                  settings=st_g3, note=note))
     out.table("S6.4.1.3 worst case", "Worst-case polynomial G3 (constant term first)",
               ["Box", "c0", "c1", "c2", "c3", "robustly stable"],
-              [["printed box (H in [26, 34])", *[{"claim": f"S6.4.1.3/G3/c{k}"}
-                                                  for k in range(4)],
+              [["printed box (H in [26, 34])", *g3_cells,
                 str(wcp.robustly_stable)],
                [f"H in [26, {s['g3_H_max']:g}]", *[{"value": v} for v in wc.g3],
                 str(wc.robustly_stable)]],
               notes="numeric.worst_case.worst_case('newengland'); lower/upper bounds "
                     f"{[round(v, 6) for v in wc.lower]} / {[round(v, 6) for v in wc.upper]}.")
-    st_d = pick(settings, "g3_H_max", "design_q", "design_rule")
+    st_d = settings.pick("g3_H_max", "design_q", "design_rule")
     for name, v in zip(("Kp", "Ki", "Kd"), (d.Kp, d.Ki, d.Kd), strict=True):
         out.value(f"S6.4.1.3/gains/{name}", v, settings=st_d,
                   note="QRAWCP (numeric.lfc_design.qrawcp_lfc) on the worst-case G3 with "
@@ -423,16 +426,16 @@ def _worst_and_gains(out: StudyOutput, settings: dict) -> None:
     exists = any(c["kalman_ok"] for plant, by in res["inverse"].items()
                  if plant.startswith("worst-case") for cs in by.values() for c in cs)
     out.value("S6.4.1.3/gains/from-worst-case-G3", "true" if exists else "false",
-              settings=pick(settings, "g3_H_max"),
+              settings=settings.pick("g3_H_max"),
               note="some Q >= 0 (rule kn or full) makes the printed gains a QRAWCP design of "
                    "the worst-case G3 (either box): exact inverse lqr_inverse")
 
 
-def _case4(out: StudyOutput, settings: dict) -> None:
+def _case4(out: StudyOutput, settings: Settings) -> None:
     sim = simulate_case4(settings)
     t = sim["t"]
     nl, lin = sim["nonlinear"], sim["linear"]
-    used = pick(settings, "horizon", "dt", "derivative", "ties", "grc_rate", "gdb", "limits")
+    used = settings.pick("horizon", "dt", "derivative", "ties", "grc_rate", "gdb", "limits")
     for k, (amp, tl) in enumerate(zip(nl.settings["load"], nl.settings["t_load"],
                                       strict=True)):
         out.value(f"S6.4.1.3/case4/load/area{k + 1}", amp, note="load step simulated",
@@ -467,17 +470,10 @@ def _case4(out: StudyOutput, settings: dict) -> None:
     panels = []
     letters = iter("abcd")
     for tag, r in (("with GRC and GDB", nl), ("linear (no GRC/GDB)", lin)):
-        ser_f, ser_p = [], []
-        for a in range(3):
-            x, y = decimate(t, r.df[0, a])
-            ser_f.append({"label": f"Δf{a + 1}", "x": x, "y": y})
-            x, y = decimate(t, r.ptie[0, a])
-            ser_p.append({"label": f"ΔPtie{a + 1}", "x": x, "y": y})
-        panels.append({"title": f"({next(letters)}) Δf, {tag}", "xlabel": "t (s)",
-                       "ylabel": "Δf (p.u.)",
-                       "series": ser_f})
-        panels.append({"title": f"({next(letters)}) ΔP_tie, {tag}", "xlabel": "t (s)",
-                       "ylabel": "ΔP_tie (p.u.)", "series": ser_p})
+        panels.append(panel(f"({next(letters)}) Δf, {tag}", "t (s)", "Δf (p.u.)",
+                            [series(t, r.df[0, a], f"Δf{a + 1}", None) for a in range(3)]))
+        panels.append(panel(f"({next(letters)}) ΔP_tie, {tag}", "t (s)", "ΔP_tie (p.u.)",
+                            [series(t, r.ptie[0, a], f"ΔPtie{a + 1}", None) for a in range(3)]))
     out.figure("Figure 6.14", "Time response of Case 4 New England 39 Bus system Δf and tie-line "
                "power ΔP_tie", panels, layout=[2, 2],
                note="Printed gains in all areas; loads 0.038, 0.064, 0.043 p.u. at 1, 50, 80 s; "

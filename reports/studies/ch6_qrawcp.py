@@ -41,15 +41,14 @@ import numpy as np
 from numeric import lfc
 from numeric import lfc_comparison as lc
 from numeric import lfc_design as ld
-from numeric.indices import performance_indices
 from numeric.infer_weights import infer_weights
 from numeric.simulate import PID
 from reports import content
-from reports.study import StudyOutput, decimate, pick, setting, study
+from reports.kit import INDICES, indices, panel, series
+from reports.study import StudyOutput, setting, study
 
 CHAPTER = "ch6"
 
-INDICES = ("ISE", "IAE", "ITSE", "ITAE")
 PLANTS = ("nominal", "lower", "upper")
 SCALE_OF = {"nominal": 1.0, "lower": 0.5, "upper": 1.5}
 PLANT_LABELS = {"nominal": "Nominal plant", "lower": "Lower -50% plant",
@@ -137,7 +136,7 @@ SIM_SETTINGS = ("horizon", "dt", "load", "derivative_filter", "uncertainty", "in
 
 
 def _grid(settings) -> np.ndarray:
-    T, dt = settings["horizon"]["value"], settings["dt"]["value"]
+    T, dt = settings.horizon, settings.dt
     return np.linspace(0.0, T, int(round(T / dt)) + 1)
 
 
@@ -209,21 +208,19 @@ def _two_area(nonlinear: bool, horizon: float, dt: float):
 
 
 def _indices(t, y) -> dict:
-    if not np.all(np.isfinite(y)):
-        return dict.fromkeys(INDICES, float("nan"))
-    v = performance_indices(t, y)
-    return {k: v[k] for k in INDICES}
+    """The indices of ``y``; NaN (printed as such) when it is non-finite (no bound)."""
+    return indices(t, y, names=INDICES) or dict.fromkeys(INDICES, float("nan"))
 
 
 def single_indices(model: str, nonlinear: bool, settings=SETTINGS) -> dict:
     """{(method, plant): {ISE, IAE, ITSE, ITAE}} (absolute units)."""
-    t, df, _ = _single(model, nonlinear, settings["horizon"]["value"], settings["dt"]["value"])
+    t, df, _ = _single(model, nonlinear, settings.horizon, settings.dt)
     return {k: _indices(t, y) for k, y in df.items()}
 
 
 def two_area_indices(nonlinear: bool, settings=SETTINGS) -> dict:
     """{(area, method, plant): indices} of each area's Δf."""
-    t, res, _ = _two_area(nonlinear, settings["horizon"]["value"], settings["dt"]["value"])
+    t, res, _ = _two_area(nonlinear, settings.horizon, settings.dt)
     return {(a + 1, m, pl): _indices(t, df[a]) for (m, pl), (df, _) in res.items()
             for a in range(2)}
 
@@ -271,7 +268,7 @@ def _index_table(out: StudyOutput, table: str, title: str, rows_spec, values, sc
                     names = list(SIM_SETTINGS) + (["grc", "gdb"] if nonlinear else []) + \
                         ([] if m == PROPOSED else ["comparison"]) + (["two_area"] if area else []) \
                         + (["reheat_uncertainty"] if table == "Table 6.5" else [])
-                    out.value(cid, v, settings=pick(settings, *names), downstream=fitted,
+                    out.value(cid, v, settings=settings.pick(*names), downstream=fitted,
                               note=("fitted cell: the inferred gains were fitted to this "
                                     "column (reproduces by construction)") if fitted else "",
                               basis="fitted" if fitted else None,
@@ -281,12 +278,9 @@ def _index_table(out: StudyOutput, table: str, title: str, rows_spec, values, sc
     out.table(table if area is None else f"{table} (area {area})", title, cols, rows, notes)
 
 
-def _panel(title, t, series, ylabel="Δf (Hz)"):
-    ser = []
-    for label, y, style, color in series:
-        x, yy = decimate(t, y, MAX_POINTS)
-        ser.append({"label": label, "x": x, "y": yy, "style": style, "color": color})
-    return {"title": title, "xlabel": "t (s)", "ylabel": ylabel, "series": ser, "xlim": [0, 30]}
+def _panel(title, t, lines, ylabel="Δf (Hz)"):
+    return panel(title, "t (s)", ylabel, [series(t, y, label, style, n=MAX_POINTS, color=color)
+                                          for label, y, style, color in lines], xlim=[0, 30])
 
 
 STYLE = {PROPOSED: "-", "tan": "--", "padhan_majhi": "-.", "anwar_pan": ":",
@@ -300,7 +294,7 @@ def _style(m):
 
 
 def _single_panels(model, nonlinear, settings, methods=None, tag=""):
-    t, df, _ = _single(model, nonlinear, settings["horizon"]["value"], settings["dt"]["value"])
+    t, df, _ = _single(model, nonlinear, settings.horizon, settings.dt)
     methods = methods or list(controllers(model))
     return [_panel(f"{tag}{PLANT_LABELS[pl]}", t,
                    [(f"{LABEL[m]}" + ("" if m == PROPOSED else " (inferred)"), df[(m, pl)],
@@ -308,7 +302,7 @@ def _single_panels(model, nonlinear, settings, methods=None, tag=""):
 
 
 def _two_area_panels(nonlinear, settings, plants=PLANTS, tag=""):
-    t, res, _ = _two_area(nonlinear, settings["horizon"]["value"], settings["dt"]["value"])
+    t, res, _ = _two_area(nonlinear, settings.horizon, settings.dt)
     panels = []
     for pl in plants:
         for what, ylabel in (("Δf1", "Δf1 (Hz)"), ("Δf2", "Δf2 (Hz)"),
@@ -358,7 +352,7 @@ def qrawcp_lfc_study(settings):
             note = (f"(6.32) as printed (same LQR) gives {as_printed[name]:.6g}; the value is the "
                     "corrected matching's" if key == "nonreheat" else "")
             fitted = cid_base in FITTED_GAINS
-            out.value(cid, getattr(r, name), settings=pick(S, "q", "r", "rule"), note=note,
+            out.value(cid, getattr(r, name), settings=S.pick("q", "r", "rule"), note=note,
                       basis="fitted" if fitted else None,
                       basis_note=Q_FITTED if fitted else "")
             row.append({"claim": cid})
@@ -388,19 +382,19 @@ def qrawcp_lfc_study(settings):
               notes="; ".join(c632.notes))
 
     # ---- data of Cases 2 and 3 (6.4.1.1) ------------------------------------------------------
-    out.value("S6.4.1.1/case2/GRC_per_min", GRC["rate"] * 60.0, settings=pick(S, "grc"),
+    out.value("S6.4.1.1/case2/GRC_per_min", GRC["rate"] * 60.0, settings=S.pick("grc"),
               basis="input")
-    out.value("S6.4.1.1/case2/GRC_per_s", GRC["rate"], settings=pick(S, "grc"), basis="input")
-    out.value("S6.4.1.1/case2/GDB_percent", GDB["width"] * 100.0, settings=pick(S, "gdb"),
+    out.value("S6.4.1.1/case2/GRC_per_s", GRC["rate"], settings=S.pick("grc"), basis="input")
+    out.value("S6.4.1.1/case2/GDB_percent", GDB["width"] * 100.0, settings=S.pick("gdb"),
               basis="input")
-    out.value("S6.4.1.1/case2/GDB_Hz", GDB["width"] * 60.0, settings=pick(S, "gdb"),
+    out.value("S6.4.1.1/case2/GDB_Hz", GDB["width"] * 60.0, settings=S.pick("gdb"),
               note="0.06 % of 60 Hz", basis="input")
     # echoed from the objects the simulations use (never a second copy)
     p_two = two_area_plant()
-    out.value("S6.4.1.1/case3/T12", p_two.ties[0][2], settings=pick(S, "two_area"),
+    out.value("S6.4.1.1/case3/T12", p_two.ties[0][2], settings=S.pick("two_area"),
               basis="input")
-    out.value("S6.4.1.1/case3/B", p_two.areas[0].B, settings=pick(S, "two_area"), basis="input")
-    out.value("S6.4.1.1/case3/load", TWO_AREA_LOADS[0], settings=pick(S, "two_area"),
+    out.value("S6.4.1.1/case3/B", p_two.areas[0].B, settings=S.pick("two_area"), basis="input")
+    out.value("S6.4.1.1/case3/load", TWO_AREA_LOADS[0], settings=S.pick("two_area"),
               basis="input")
 
     # ---- comparison gains (origin shown) ---------------------------------------------------------
