@@ -46,6 +46,7 @@ MODULES = (
     "derive.cips_mass",
     "derive.imc",
     "derive.kharitonov",
+    "derive.cips_kharitonov",
     "derive.lfc_qrawcp",
     "derive.lqg",
     "derive.polynomials",

@@ -1,5 +1,6 @@
 """Numeric Kharitonov analysis: the four polynomials, robust-stability verdicts, reduced test sets,
-the thesis's 16 combined two-loop polynomials, and the true check over a parameter box.
+the true check over a parameter box (the thesis's 16 combined two-loop polynomials of the
+cart inverted pendulum: :mod:`numeric.cips_kharitonov`).
 
 Coefficients are listed **constant term first** throughout (DESIGN.md, ``pidkit kharitonov``).
 The patterns, the reduced test sets (Anderson, Jury & Mansour 1987; Theorem 6.1) and the
@@ -54,12 +55,10 @@ from numeric.validate import finite
 __all__ = [
     "MAX_DEGREE",
     "BoxCheckResult",
-    "CombinedPolynomial",
     "EdgeCheckResult",
     "IntervalPlant",
     "KharitonovResult",
     "box_check",
-    "combined_polynomials",
     "edge_check",
     "is_hurwitz",
     "kharitonov_analysis",
@@ -457,7 +456,8 @@ class IntervalPlant:
     The CIPS cart plant ``b1/s^2`` is ``IntervalPlant([x1], [y1], [0, 0, 1], [0, 0, 1])``, the
     angle plant ``b2/(s^2 - a3)`` is ``IntervalPlant([x2], [y2], [-y3, 0, 1], [-x3, 0, 1])``.
 
-    :meth:`coerce` (what :func:`loop_intervals` and :func:`combined_polynomials` call) also
+    :meth:`coerce` (what :func:`loop_intervals` and
+    :func:`numeric.cips_kharitonov.combined_polynomials` call) also
     takes a plant file (:meth:`from_plant_file`: the exact coefficient ranges over its box) and
     a point plant, anything :func:`numeric.plant_input.as_num_den` takes (``(num, den)``
     highest power first, a python-control system, a plant object): every interval of zero
@@ -591,27 +591,6 @@ class IntervalPlant:
         return found
 
 
-def _gains(gains: Any) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    """``((Kp1, Ki1, Kd1), (Kp2, Ki2, Kd2))`` from that nesting or a mapping with those keys."""
-    if isinstance(gains, Mapping):
-        try:
-            g = [[gains[f"{k}{i}"] for k in ("Kp", "Ki", "Kd")] for i in (1, 2)]
-        except KeyError as exc:
-            raise InputError(f"gains lacks {exc.args[0]!r}") from None
-    else:
-        try:
-            g = [list(x) for x in gains]
-        except TypeError:
-            raise InputError("gains must be ((Kp1, Ki1, Kd1), (Kp2, Ki2, Kd2))") from None
-        if len(g) != 2 or any(len(x) != 3 for x in g):
-            raise InputError("gains must be ((Kp1, Ki1, Kd1), (Kp2, Ki2, Kd2))")
-    names = (("Kp1", "Ki1", "Kd1"), ("Kp2", "Ki2", "Kd2"))
-    return tuple(
-        tuple(finite(v, n) for v, n in zip(row, nm, strict=True))
-        for row, nm in zip(g, names, strict=True)
-    )
-
-
 def loop_intervals(plant: Any, Kp: float, Ki: float, Kd: float) -> tuple[np.ndarray, np.ndarray]:
     """Coefficient bounds (constant first) of ``s d + n (Kd s^2 + Kp s + Ki)`` over an interval
     plant, each coefficient bounded on its own as in (5.74)/(5.77) -> (5.80)/(5.83); numeric
@@ -646,109 +625,6 @@ def loop_intervals(plant: Any, Kp: float, Ki: float, Kd: float) -> tuple[np.ndar
     while len(lo) > 2 and lo[-1] == 0 and up[-1] == 0:
         lo, up = lo[:-1], up[:-1]
     return lo, up
-
-
-@dataclass
-class CombinedPolynomial:
-    """One of the combined two-loop polynomials (constant term first)."""
-
-    i: int | str
-    j: int | str
-    label: str
-    equation: str | None
-    coefficients: np.ndarray
-    hurwitz: bool
-    roots: np.ndarray
-
-    def to_json(self) -> dict[str, Any]:
-        """The polynomial as a JSON-ready dict."""
-        return {"i": self.i, "j": self.j, "label": self.label, "equation": self.equation,
-                "coefficients": self.coefficients.tolist(), "hurwitz": self.hurwitz,
-                "roots": _roots_json(self.roots),
-                "max_real_part": float(np.max(self.roots.real)) if self.roots.size else None}
-
-
-def _strip_high(c: np.ndarray) -> np.ndarray:
-    nz = np.flatnonzero(c)
-    return c[: nz[-1] + 1] if nz.size else c[:1]
-
-
-def combined_polynomials(
-    plant1_intervals: Any, plant2_intervals: Any, gains: Any, form: str = "thesis"
-) -> list[CombinedPolynomial]:
-    """The combined two-loop polynomials of Section 5.5.1.4, constant term first.
-
-    ``plant1_intervals`` (cart, ``P1``) and ``plant2_intervals`` (angle, ``P2``) are
-    :class:`IntervalPlant` (or ``(num_lower, num_upper, den_lower, den_upper)``); ``gains`` is
-    ``((Kp1, Ki1, Kd1), (Kp2, Ki2, Kd2))`` or a mapping with those keys.
-
-    ``form="thesis"``: the 16 polynomials (5.115)-(5.130) as the thesis forms them: the four
-    Kharitonov polynomials ``K_x^i`` of loop 1's interval PID polynomial (5.80) and ``K_θ^j`` of
-    loop 2's (5.83), combined by ``1 - N1/D1 + N2/D2`` (:func:`derive.kharitonov.
-    thesis_combination`); ``i, j`` in 1..4, ``equation`` the thesis's number.  NOT the two-loop
-    characteristic polynomial (ERRATA: sign of the x-loop).
-
-    ``form="true"``: the characteristic polynomial of ``1 - P1 C1 + P2 C2 = 0``,
-    ``s d1 d2 - n1 c1 d2 + n2 c2 d1`` (:func:`derive.kharitonov.true_combination`), at every
-    pair of the distinct Kharitonov plants of the two loops (:meth:`IntervalPlant.vertices`;
-    ``i, j`` are their labels such as ``"num upper, den K3"``; 2 x 4 = 8 pairs for the CIPS,
-    whose numerators are single intervals and whose denominators have one uncertain
-    coefficient).  These are vertices only; the physical answer is :func:`box_check` over the
-    parameters.
-
-    Parameters
-    ----------
-    plant1_intervals : IntervalPlant or tuple
-        The cart loop's plant ``P1``.
-    plant2_intervals : IntervalPlant or tuple
-        The angle loop's plant ``P2``.
-    gains : tuple or mapping
-        ``((Kp1, Ki1, Kd1), (Kp2, Ki2, Kd2))``.
-    form : str, optional
-        ``"thesis"`` or ``"true"``.
-
-    Returns
-    -------
-    list of CombinedPolynomial
-    """
-    p1 = IntervalPlant.coerce(plant1_intervals, "plant1_intervals")
-    p2 = IntervalPlant.coerce(plant2_intervals, "plant2_intervals")
-    g1, g2 = _gains(gains)
-    out: list[CombinedPolynomial] = []
-    if form == "thesis":
-        k1 = kharitonov_polynomials(*loop_intervals(p1, *g1))
-        k2 = kharitonov_polynomials(*loop_intervals(p2, *g2))
-        for i, j in itertools.product(range(1, 5), range(1, 5)):
-            a, b = k1[f"K{i}"], k2[f"K{j}"]
-            N1, D1 = a[0], a.copy()
-            D1[0] = 0.0
-            N2, D2 = b[0], b.copy()
-            D2[0] = 0.0
-            c = np.polynomial.polynomial.polyadd(
-                np.polynomial.polynomial.polymul(D1, D2),
-                np.polynomial.polynomial.polyadd(-N1 * D2, N2 * D1),
-            )
-            c = _strip_high(np.asarray(c, dtype=float)[1:])  # exact division by s
-            out.append(CombinedPolynomial(
-                i, j, f"1 - {{P1C1}}_x^{i} + {{P2C2}}_θ^{j}", dk.equation_number(i, j), c,
-                is_hurwitz(c), roots(c),
-            ))
-    elif form == "true":
-        P = np.polynomial.polynomial
-        for (la, n1, d1), (lb, n2, d2) in itertools.product(p1.vertices(), p2.vertices()):
-            c1 = np.array([g1[1], g1[0], g1[2]])  # Ki + Kp s + Kd s^2
-            c2 = np.array([g2[1], g2[0], g2[2]])
-            sd1d2 = P.polymul([0.0, 1.0], P.polymul(d1, d2))
-            c = P.polyadd(P.polysub(sd1d2, P.polymul(P.polymul(n1, c1), d2)),
-                          P.polymul(P.polymul(n2, c2), d1))
-            c = _strip_high(np.asarray(c, dtype=float))
-            out.append(CombinedPolynomial(
-                la, lb, f"1 - P1C1 + P2C2 at P1 = {la}, P2 = {lb}", None, c,
-                is_hurwitz(c), roots(c),
-            ))
-    else:
-        raise InputError(f"form must be 'thesis' or 'true', got {form!r}")
-    return out
 
 
 # --------------------------------------------------------------------------------------------

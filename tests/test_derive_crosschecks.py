@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 
 from derive import (
     adaptive,
+    cips_kharitonov,
     imc,
-    kharitonov,
     lfc_qrawcp,
     lqg,
     polynomials,
@@ -305,8 +305,8 @@ def test_thesis_combination_numerically():
         K2 = sp.Poly([sp.Float(x) for x in k2], s)
         D1, D2 = np.append(k1[:-1], 0.0), np.append(k2[:-1], 0.0)
         want = np.polyadd(np.polymul(D1, D2), np.polyadd(-k1[-1] * D2, k2[-1] * D1))
-        got = np.polymul([float(c) for c in kharitonov.thesis_combination(K1, K2).all_coeffs()],
-                         [1, 0])
+        combined = cips_kharitonov.thesis_combination(K1, K2)
+        got = np.polymul([float(c) for c in combined.all_coeffs()], [1, 0])
         np.testing.assert_allclose(got, want[-len(got):], rtol=1e-12)
         assert np.all(want[:-len(got)] == 0)
 

@@ -18,8 +18,10 @@ import sympy
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from derive import cips_kharitonov as dck
 from derive import kharitonov as dk
 from derive.errors import InputError
+from numeric import cips_kharitonov as nck
 from numeric import kharitonov as nk
 
 ROOT_TOL = 1e-7  # |Re| below ROOT_TOL * max(1, max|root|) is "on the axis" for numpy.roots
@@ -64,7 +66,7 @@ def test_symbolic_and_numeric_polynomials_agree():
 
 
 def test_cart_loop_is_5_80_and_angle_loop_is_5_83():
-    cart, angle, S = dk.cips_loop_polynomials()
+    cart, angle, S = dck.cips_loop_polynomials()
     s, x1, y1, x2, y2, x3, y3 = (S[k] for k in ("s", "x1", "y1", "x2", "y2", "x3", "y3"))
     Kp1, Ki1, Kd1, Kp2, Ki2, Kd2 = (S[k] for k in ("Kp1", "Ki1", "Kd1", "Kp2", "Ki2", "Kd2"))
     printed_5_80 = {
@@ -85,8 +87,8 @@ def test_cart_loop_is_5_80_and_angle_loop_is_5_83():
 
 
 def test_combination_reproduces_printed_5_116():
-    P16 = dk.cips_combined_polynomials()
-    _, _, S = dk.cips_loop_polynomials()
+    P16 = dck.cips_combined_polynomials()
+    _, _, S = dck.cips_loop_polynomials()
     s, x1, y1, x2, y2, x3 = (S[k] for k in ("s", "x1", "y1", "x2", "y2", "x3"))
     Kp1, Ki1, Kd1, Kp2, Ki2, Kd2 = (S[k] for k in ("Kp1", "Ki1", "Kd1", "Kp2", "Ki2", "Kd2"))
     printed = (
@@ -96,7 +98,7 @@ def test_combination_reproduces_printed_5_116():
         + (((-Kd2 * Ki1 + Kp1 * Kp2) * y2 - Kp1 * x3) * x1 + Ki2 * x2 * y1 * Kd1) * s
         + x1 * (-Ki1 * Kp2 * y2 + Ki2 * Kp1 * x2 + x3 * Ki1)
     )
-    assert dk.equation_number(1, 2) == "(5.116)"
+    assert dck.equation_number(1, 2) == "(5.116)"
     assert sympy.expand(P16[(1, 2)].as_expr() - printed) == 0
     # the printed (5.115) is a copy of (5.118) (x^1 with theta^4), not x^1 with theta^1
     # (Table 5.6's row (5.115) is x^1 with theta^1: see the Table 5.6 test)
@@ -383,11 +385,11 @@ def half_last_digit(text):
 
 def test_thesis_form_reproduces_table_5_6_with_10_percent():
     p1, p2 = cips_plants(0.1, 0.1)
-    combos = nk.combined_polynomials(p1, p2, GAINS, form="thesis")
+    combos = nck.combined_polynomials(p1, p2, GAINS, form="thesis")
     assert len(combos) == 16
     for c in combos:
         printed = TABLE_5_6[(c.i, c.j)]
-        assert c.equation == dk.equation_number(c.i, c.j)
+        assert c.equation == dck.equation_number(c.i, c.j)
         assert len(c.coefficients) == 6 and c.coefficients[-1] == 1.0
         for k, (got, text) in enumerate(zip(c.coefficients[::-1][1:], printed, strict=True)):
             # the printed number is the computed one rounded: within half its last digit
@@ -400,20 +402,20 @@ def test_thesis_form_reproduces_table_5_6_with_10_percent():
 
 def test_thesis_form_roots_of_5_115():
     p1, p2 = cips_plants(0.1, 0.1)
-    c = nk.combined_polynomials(p1, p2, GAINS)[0]
+    c = nck.combined_polynomials(p1, p2, GAINS)[0]
     printed = [-58.9260, -30.4950, -1.8081, -1.2278, -0.0817]  # Table 5.6, 4 decimals
     np.testing.assert_allclose(np.sort(c.roots.real), sorted(printed), atol=5e-5 + 1e-9)
     assert np.all(c.roots.imag == 0)
 
 
 def test_numeric_combinations_match_the_symbolic_ones():
-    P16 = dk.cips_combined_polynomials()
-    _, _, S = dk.cips_loop_polynomials()
+    P16 = dck.cips_combined_polynomials()
+    _, _, S = dck.cips_loop_polynomials()
     vals = dict(zip(("x1", "y1", "x2", "y2", "x3", "y3"), cips_bounds(0.2, 0.2), strict=True))
     vals.update(Kp1=GAINS[0][0], Ki1=GAINS[0][1], Kd1=GAINS[0][2],
                 Kp2=GAINS[1][0], Ki2=GAINS[1][1], Kd2=GAINS[1][2])
     subs = {S[k]: v for k, v in vals.items()}
-    combos = nk.combined_polynomials(*cips_plants(0.2, 0.2), GAINS)
+    combos = nck.combined_polynomials(*cips_plants(0.2, 0.2), GAINS)
     for c in combos:
         sym = [float(v) for v in P16[(c.i, c.j)].as_expr().subs(subs)
                .as_poly(S["s"]).all_coeffs()[::-1]]
@@ -422,7 +424,7 @@ def test_numeric_combinations_match_the_symbolic_ones():
 
 def test_true_form_is_the_coupled_loop():
     x1, y1, x2, y2, x3, y3 = cips_bounds(0.2, 0.2)
-    combos = nk.combined_polynomials(*cips_plants(0.2, 0.2), GAINS, form="true")
+    combos = nck.combined_polynomials(*cips_plants(0.2, 0.2), GAINS, form="true")
     assert len(combos) == 8  # 2 cart plants x 4 angle plants
     s = sympy.Symbol("s")
     for c in combos:
@@ -430,7 +432,7 @@ def test_true_form_is_the_coupled_loop():
         b2 = x2 if "lower" in c.j else y2
         a3 = y3 if "K1" in c.j else x3  # den lower K1 pattern at s^0: -y3
         assert re.search(r"den (K1|K3)", c.j)
-        sym = dk.true_combination([b1], [0, 0, 1], [b2], [-a3, 0, 1], GAINS[0], GAINS[1], s)
+        sym = dck.true_combination([b1], [0, 0, 1], [b2], [-a3, 0, 1], GAINS[0], GAINS[1], s)
         np.testing.assert_allclose(c.coefficients, [float(v) for v in sym.all_coeffs()[::-1]],
                                    rtol=1e-12)
         # s^4 coefficient b2 Kd2 - b1 Kd1: the x-loop enters with the opposite sign
@@ -442,24 +444,24 @@ def test_true_form_is_the_coupled_loop():
 def test_true_combination_by_hand():
     # P1 = 1/s^2, P2 = 1/(s^2 - 1), C1 = 1/s (Ki1 = 1, so c1 = 1), C2 = 2 (Kp2, c2 = 2 s):
     # s * s^2 (s^2 - 1) - 1 * 1 * (s^2 - 1) + 1 * 2s * s^2 = s^5 + s^3 - s^2 + 1
-    p = dk.true_combination([1], [0, 0, 1], [1], [-1, 0, 1], (0, 1, 0), (2, 0, 0))
+    p = dck.true_combination([1], [0, 0, 1], [1], [-1, 0, 1], (0, 1, 0), (2, 0, 0))
     assert p.all_coeffs() == [1, 0, 1, -1, 0, 1]
 
 
 def test_combined_input_errors():
     p1, p2 = cips_plants(0.1, 0.1)
     with pytest.raises(InputError, match="form must be"):
-        nk.combined_polynomials(p1, p2, GAINS, form="other")
+        nck.combined_polynomials(p1, p2, GAINS, form="other")
     with pytest.raises(InputError, match="gains"):
-        nk.combined_polynomials(p1, p2, (1, 2, 3))
+        nck.combined_polynomials(p1, p2, (1, 2, 3))
     with pytest.raises(InputError, match="empty interval"):
-        nk.combined_polynomials(([2], [1], [0, 0, 1], [0, 0, 1]), p2, GAINS)
+        nck.combined_polynomials(([2], [1], [0, 0, 1], [0, 0, 1]), p2, GAINS)
     with pytest.raises(InputError, match="improper"):
-        nk.combined_polynomials(([1, 1, 1, 1], [1, 1, 1, 1], [0, 1], [0, 1]), p2, GAINS)
+        nck.combined_polynomials(([1, 1, 1, 1], [1, 1, 1, 1], [0, 1], [0, 1]), p2, GAINS)
     # a mapping of gains works the same
     g = dict(Kp1=6.9964, Ki1=0.2, Kd1=5, Kp2=50.3294, Ki2=5, Kd2=10)
-    a = nk.combined_polynomials(p1, p2, g)
-    b = nk.combined_polynomials(p1, p2, GAINS)
+    a = nck.combined_polynomials(p1, p2, g)
+    b = nck.combined_polynomials(p1, p2, GAINS)
     assert all(np.array_equal(u.coefficients, v.coefficients) for u, v in zip(a, b, strict=True))
 
 
@@ -586,9 +588,9 @@ def test_cips_true_loop_function_is_true_combination():
     b1 = 15 / (x["M"] + x["m"])
     b2 = 15 * x["m"] * x["L"] / (psi * (x["M"] + x["m"]))
     a3 = x["m"] * G * x["L"] / psi
-    sym = dk.true_combination([b1], [0, 0, 1], [b2], [-a3, 0, 1], GAINS[0], GAINS[1])
+    sym = dck.true_combination([b1], [0, 0, 1], [b2], [-a3, 0, 1], GAINS[0], GAINS[1])
     np.testing.assert_allclose(c, [float(v) for v in sym.all_coeffs()[::-1]], rtol=1e-12)
-    poly, S = dk.cips_true_polynomial()
+    poly, S = dck.cips_true_polynomial()
     subs = {S["b1"]: b1, S["b2"]: b2, S["a3"]: a3}
     subs.update({S[k]: v for k, v in zip(("Kp1", "Ki1", "Kd1"), GAINS[0], strict=True)})
     subs.update({S[k]: v for k, v in zip(("Kp2", "Ki2", "Kd2"), GAINS[1], strict=True)})

@@ -13,7 +13,7 @@ Reads like the section:
    loci of each loop and their common stable region (:func:`numeric.sbl.common_stable_region`)
    with the chosen gains (5.18); Figure 5.22 the nominal SBL of Section 5.5.2.2.
 3. **The 16 combined polynomials** (5.115)-(5.130), Table 5.6, as the thesis forms them
-   (:func:`derive.kharitonov.cips_combined_polynomials`): they reproduce with **+-10 %**
+   (:func:`derive.cips_kharitonov.cips_combined_polynomials`): they reproduce with **+-10 %**
    perturbations although the text says +-20 % (ERRATA); with +-20 % four of them are unstable.
    They are not characteristic polynomials of the two-loop system (the x-loop sign, ERRATA):
    the *true* answer, ``1 - P1 C1 + P2 C2 = 0`` over the +-20 % parameter box (all vertices and a
@@ -40,12 +40,14 @@ import functools
 import numpy as np
 import sympy
 
+from derive import cips_kharitonov as dck
 from derive import codegen
 from derive import kharitonov as dk
 from numeric import cips_intervals
 from numeric import kharitonov as nk
+from numeric.cips_kharitonov import combined_polynomials
 from numeric.indices import performance_indices
-from numeric.kharitonov import IntervalPlant, box_check, combined_polynomials, loop_intervals
+from numeric.kharitonov import IntervalPlant, box_check, loop_intervals
 from numeric.sbl import AffineLoop, common_stable_region, stable_region
 from reports import content
 from reports.cips_loops import (
@@ -222,10 +224,11 @@ def sbl_loops(bounds: dict, loop: str, kd: float) -> list[AffineLoop]:
 @functools.cache
 def _true_poly_function():
     """``1 - P1 C1 + P2 C2 = 0`` with ``P1 = b1/s^2``, ``P2 = b2/(s^2 - a3)`` from
-    :func:`derive.kharitonov.true_combination`, generated code over ``b1, b2, a3`` and the gains."""
+    :func:`derive.cips_kharitonov.true_combination`, generated code over ``b1, b2, a3`` and the
+    gains."""
     b1, b2, a3 = sympy.symbols("b1 b2 a3", positive=True)
     g = sympy.symbols("Kp1 Ki1 Kd1 Kp2 Ki2 Kd2", real=True)
-    P = dk.true_combination([b1], [0, 0, 1], [b2], [-a3, 0, 1], (g[0], g[1], g[2]),
+    P = dck.true_combination([b1], [0, 0, 1], [b2], [-a3, 0, 1], (g[0], g[1], g[2]),
                             (g[3], g[4], g[5]))
     coeffs = {f"c{k}": c for k, c in enumerate(P.all_coeffs())}
     fn = codegen.generate("cips_true_polynomial", coeffs, (b1, b2, a3, *g),
