@@ -731,8 +731,17 @@ def test_generated_plant_state_space_equals_hand_assembly_random(f, tie, rh1, rh
 
 
 def _tf_sym(A, b, c):
+    """``c (sI - A)^-1 b``, exact: solved in the field of rational functions (SymPy's
+    DomainMatrix; cancelling the expression of a plain ``LUsolve`` of the two-area loop took
+    minutes)."""
+    from sympy.polys.matrices import DomainMatrix
+
     s = S.s
-    return sympy.cancel((c * (s * sympy.eye(A.shape[0]) - A).LUsolve(b))[0, 0])
+    M = DomainMatrix.from_Matrix(s * sympy.eye(A.shape[0]) - A)
+    rhs = DomainMatrix.from_Matrix(sympy.Matrix(b)).convert_to(M.domain)
+    K = M.domain.get_field()
+    x = M.convert_to(K).lu_solve(rhs.convert_to(K)).to_Matrix()
+    return sympy.cancel((c * x)[0, 0])
 
 
 @pytest.mark.parametrize("model", ["nonreheat", "reheat"])
