@@ -17,8 +17,9 @@ diagnosis as a footnote).  ``ledger.json`` / ``ledger.html`` stay the place to s
 **Reproducible**: Chromium writes the print time as ``/CreationDate`` and ``/ModDate``; they are
 replaced by ``$SOURCE_DATE_EPOCH`` when it is set (the reproducible-builds convention), else
 blanked, and the ids of the tagged PDF's structure elements (the outline needs the tagged PDF),
-which are Chromium's accessibility node numbers and shift between runs, are renumbered in
-order (:func:`normalise`; same lengths, so the cross-reference offsets stay valid).  With no
+which are Chromium's accessibility node numbers and shift (even change order) between runs,
+are renumbered in the order of their elements' objects, the /IDTree re-sorted (:func:`normalise`;
+same lengths, so the cross-reference offsets stay valid).  With no
 time and no file path in it (links to the report's other files are dropped), the same report
 printed by the same Chromium gives the same bytes (tested).
 
@@ -110,12 +111,44 @@ def normalise(data: bytes, epoch: str | None = None) -> bytes:
         return new.ljust(len(old)) if len(new) <= len(old) else b" " * len(old)
 
     data = _DATE.sub(repl, data)
-    # the structure elements' ids are Chromium's accessibility node numbers, which shift from
-    # one run to the next: renumber them 1, 2, ... in their order (same width, so the offsets
-    # and the sorted keys of the /IDTree stay right)
-    ids = sorted(set(_NODE.findall(data)), key=int)
-    new = {old: b"%08d" % i for i, old in enumerate(ids, start=1)}
-    return _NODE.sub(lambda m: b"(node" + new[m.group(1)] + b")", data)
+    return _renumber_ids(data)
+
+
+#: One leaf of the structure tree's /IDTree: its key range and its (id, element) pairs.
+_ID_LEAF = re.compile(rb"/Limits \[\(node[0-9]{8}\) \(node[0-9]{8}\)\]\n/Names \[([^\]]*)\]")
+_ID_PAIR = re.compile(rb"\(node([0-9]{8})\) ([0-9]+) 0 R")
+
+
+def _renumber_ids(data: bytes) -> bytes:
+    """The structure elements' ids renumbered ``1, 2, ...`` at the same width (so every offset
+    of the cross-reference table stays right).
+
+    The ids are Chromium's accessibility node numbers: from one print to the next they shift,
+    and even their order can change.  The order that does not change is that of the elements'
+    PDF objects, so with the /IDTree of one leaf (the ``(id) object 0 R`` pairs, as Chromium
+    writes it) the ids are numbered in the order of their elements' object numbers and the
+    leaf's pairs and limits are rewritten sorted by the new ids (a name tree's keys are
+    sorted); the pairs are permuted, so the leaf keeps its length.  Without such a tree the ids
+    are numbered in their numeric order."""
+    leaves = list(_ID_LEAF.finditer(data))
+    pairs = _ID_PAIR.findall(leaves[0].group(1)) if len(leaves) == 1 else []
+    ids = set(_NODE.findall(data))
+    if pairs and {k for k, _ in pairs} == ids and len(pairs) == len(ids):
+        order = [k for k, _ in sorted(pairs, key=lambda kv: int(kv[1]))]
+    else:
+        order = sorted(ids, key=int)
+    new = {old: b"%08d" % i for i, old in enumerate(order, start=1)}
+    out = _NODE.sub(lambda m: b"(node" + new[m.group(1)] + b")", data)
+    if not pairs or len(pairs) != len(ids):
+        return out
+    leaf = _ID_LEAF.search(out)
+    body = leaf.group(1)
+    items = sorted(_ID_PAIR.findall(body), key=lambda kv: int(kv[0]))
+    seps = _ID_PAIR.split(body)[::3]  # the text around the pairs: kept in place
+    rebuilt = seps[0] + b"".join(b"(node%s) %s 0 R" % kv + sep
+                                 for kv, sep in zip(items, seps[1:], strict=True))
+    limits = b"/Limits [(node%s) (node%s)]\n/Names [" % (items[0][0], items[-1][0])
+    return out[:leaf.start()] + limits + rebuilt + b"]" + out[leaf.end():]
 
 
 def _margin(part: str, title: str) -> str:

@@ -76,6 +76,35 @@ def test_structure_ids_are_renumbered_in_order():
                                                  b"00000003"]
 
 
+def tagged_pdf(numbers: dict[int, int]) -> bytes:
+    """Structure elements (object -> Chromium node number), a table header cell referring to
+    the first, and the /IDTree leaf Chromium writes (pairs sorted by node number)."""
+    elems = b"".join(b"%d 0 obj\n<</S /TH\n/ID (node%08d)>>\nendobj\n" % (o, n)
+                     for o, n in sorted(numbers.items()))
+    first = numbers[min(numbers)]
+    header = b"9 0 obj\n<</A [<</O /Table\n/Headers [(node%08d)]>>]>>\nendobj\n" % first
+    pairs = sorted((n, o) for o, n in numbers.items())
+    leaf = (b"20 0 obj\n<</Limits [(node%08d) (node%08d)]\n/Names [" % (pairs[0][0], pairs[-1][0])
+            + b" ".join(b"(node%08d) %d 0 R" % p for p in pairs) + b"]>>\nendobj\n")
+    return b"%PDF-1.4\n" + elems + header + leaf + b"%%EOF\n"
+
+
+def test_structure_ids_follow_the_elements_even_when_chromium_reorders_them():
+    """Between two prints Chromium's node numbers can change order, not only shift (seen in CI:
+    a table header's id came out 2 in one print and 4 in the next).  The ids are numbered in
+    the order of the elements' objects and the /IDTree is re-sorted: the same bytes."""
+    one = tagged_pdf({317: 140, 319: 141, 321: 139, 1000: 150})
+    two = tagged_pdf({317: 242, 319: 240, 321: 241, 1000: 250})
+    a, b = pdf.normalise(one), pdf.normalise(two)
+    assert a == b and len(a) == len(one) and len(b) == len(two)
+    assert b"317 0 obj\n<</S /TH\n/ID (node00000001)" in a
+    assert b"/Headers [(node00000001)]" in a
+    assert b"/Limits [(node00000001) (node00000004)]" in a
+    assert re.search(rb"/Names \[\(node00000001\) 317 0 R \(node00000002\) 319 0 R "
+                     rb"\(node00000003\) 321 0 R \(node00000004\) 1000 0 R\]", a)
+    assert pdf.normalise(a) == a
+
+
 def test_missing_chromium_is_one_line_before_the_build(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(pdf.shutil, "which", lambda name: None)
     with pytest.raises(InputError, match="needs Chromium"):
