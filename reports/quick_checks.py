@@ -373,23 +373,12 @@ def _sbl_boundary() -> float:
        tolerance=1e-12)
 def _lfc_plant() -> float:
     import control
-    import numpy as np
-    import sympy
 
     from derive.models import lfc
 
-    p = _lfc_case_1()
-    S = lfc.symbols()
-    at = {getattr(S, k): sympy.Rational(str(v)) for k, v in p.items()}
-    expr = lfc.plant("nonreheat").subs(at)
-    num, den = (sympy.Poly(e, S.s).all_coeffs() for e in sympy.fraction(sympy.cancel(expr)))
-    ours = control.tf(_floats(num), _floats(den))
-    G = control.tf([1.0], [p["T_G"], 1]) * control.tf([1.0], [p["T_T"], 1]) * control.tf(
-        [p["K_P"]], [p["T_P"], 1])
-    theirs = control.feedback(G, 1.0 / p["R"])
-    w = np.array([0.01, 0.3, 1.0, 3.0, 30.0])
-    a, b = ours(1j * w), theirs(1j * w)
-    return float(np.max(np.abs(a - b) / np.abs(b)))
+    GG, GT, GP = _case_1_blocks()
+    theirs = control.feedback(GG * GT * GP, 1.0 / _lfc_case_1()["R"])
+    return _lfc_frequency_distance(lfc.plant("nonreheat"), lfc.symbols(), theirs)
 
 
 @quick("derive.worst_case.loop_polynomial",
